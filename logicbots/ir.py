@@ -1,0 +1,392 @@
+"""The Netlist IR: flat, immutable, one-bit nets, every cell with its source.
+
+This is the single contract between the front end (``logicbots.lang``) and
+every back end (evaluators, truth tables, BLIF, PAL/JEDEC, ALN compilation).
+Back ends read only this module's types, never the AST or the source text.
+
+Shape
+-----
+* A *net* is one bit, named by an int.  Net ``i`` is driven by ``cells[i]``:
+  exactly one driver per net by construction.
+* A :class:`Cell` is ``(op, args, param, loc)``; ``args`` are net ids.
+* Primary inputs are ``INPUT`` cells.  Each has an :class:`InputSpec`: the
+  thresholder (comparator) that turns one analog sensor reading into this
+  bit.  A threshold driven by another signal (paper Fig 3) lowers to several
+  comparator inputs and a ``MUX`` — exactly the hardware: comparators, then
+  logic.  The comparator outputs are what a PAL chip sees on its input pins.
+* ``RAND`` cells are seeded random bits: the tick loop draws them from the one
+  ``numpy.random.Generator`` and hands them to the evaluator as inputs, so
+  both evaluators see the same bits and a run is reproducible.
+* ``DFF`` cells are registers clocked once per tick: the cell's output is the
+  present state, ``args[0]`` the next state, ``param`` the initial value.
+
+Op table (arity, param):
+
+=========  ======  ==========================================
+op         arity   meaning
+=========  ======  ==========================================
+const      0       ``param`` (0 or 1)
+input      0       thresholded sensor bit (see ``Netlist.inputs``)
+rand       0       1 with probability ``param`` each tick
+buf        1       a
+not        1       ~a
+and/or     >= 2    AND / OR of all args
+xor        >= 2    parity of all args
+nand/nor   >= 2    complement of AND / OR
+xnor       >= 2    complement of parity
+mux        3       args (s, a, b): a if s else b
+dff        1       register: next state args[0], initial ``param``
+=========  ======  ==========================================
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Iterable, Mapping, Sequence
+
+from .errors import NetlistError, SourceLoc
+
+#: Sensor kinds the world can read (paper §4.1.1, plus the robot sensor and
+#: the wheel-motion sensor used by progress monitors).
+SENSOR_KINDS = ("infrared", "light", "sonar", "acoustic", "switch", "robot", "motion")
+
+#: Actuator kinds the paper names; only motors move a simulated robot.
+ACTUATOR_KINDS = ("motor", "hand", "plow", "solenoid")
+
+#: Wheel-motor command table (paper Table 1 reading, NOTES.md): code = 2*b1 + b0.
+MOTOR_COMMANDS = {0: "stop", 1: "slow forward", 2: "fast forward", 3: "reverse"}
+
+
+class Op(str, enum.Enum):
+    CONST = "const"
+    INPUT = "input"
+    RAND = "rand"
+    BUF = "buf"
+    NOT = "not"
+    AND = "and"
+    OR = "or"
+    XOR = "xor"
+    NAND = "nand"
+    NOR = "nor"
+    XNOR = "xnor"
+    MUX = "mux"
+    DFF = "dff"
+
+
+#: (minimum, maximum) number of args; None = no maximum.
+ARITY: Mapping[Op, tuple[int, int | None]] = {
+    Op.CONST: (0, 0),
+    Op.INPUT: (0, 0),
+    Op.RAND: (0, 0),
+    Op.BUF: (1, 1),
+    Op.NOT: (1, 1),
+    Op.AND: (2, None),
+    Op.OR: (2, None),
+    Op.XOR: (2, None),
+    Op.NAND: (2, None),
+    Op.NOR: (2, None),
+    Op.XNOR: (2, None),
+    Op.MUX: (3, 3),
+    Op.DFF: (1, 1),
+}
+
+#: Ops whose output is a source in one tick (no combinational dependence).
+SOURCE_OPS = frozenset({Op.CONST, Op.INPUT, Op.RAND, Op.DFF})
+
+#: Gate ops: everything evaluated combinationally inside a tick.
+GATE_OPS = frozenset(ARITY) - SOURCE_OPS
+
+
+@dataclass(frozen=True)
+class Cell:
+    op: Op
+    args: tuple[int, ...] = ()
+    param: float | int | None = None
+    loc: SourceLoc | None = None
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """An analog sensor the world reads for every robot each tick.
+
+    ``direction`` is degrees from the heading, positive to the left
+    (counter-clockwise); ``fov`` the view-angle width in degrees; ``range`` in
+    robot diameters.  ``options`` holds kind-specific extras (e.g. noise).
+    """
+
+    name: str
+    kind: str
+    direction: float = 0.0
+    fov: float = 360.0
+    range: float = 1.0
+    options: tuple[tuple[str, float | str], ...] = ()
+    loc: SourceLoc | None = None
+
+
+@dataclass(frozen=True)
+class InputSpec:
+    """A thresholder: ``bit = reading(sensor) <compare> threshold``."""
+
+    net: int
+    name: str
+    sensor: str
+    compare: str  # ">" or "<"
+    threshold: float
+    loc: SourceLoc | None = None
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    """A named output bit (motor control bits, other actuators)."""
+
+    name: str
+    net: int
+    loc: SourceLoc | None = None
+
+
+@dataclass(frozen=True)
+class ActuatorSpec:
+    """An actuator and the output bits that command it, most significant first.
+
+    Motors have two bits (``MOTOR_COMMANDS``); ``side`` is "left"/"right".
+    """
+
+    name: str
+    kind: str
+    side: str | None
+    bits: tuple[str, ...]
+    loc: SourceLoc | None = None
+
+
+@dataclass(frozen=True)
+class BehaviorSpec:
+    """A behaviour group as written: its ``active`` net and its output nets."""
+
+    name: str
+    active: int
+    outputs: tuple[tuple[str, int], ...]
+    loc: SourceLoc | None = None
+
+
+@dataclass(frozen=True)
+class PinBlock:
+    """The optional ``pal`` line: a device and signal-name → pin assignments."""
+
+    device: str
+    pins: tuple[tuple[str, int], ...]
+    loc: SourceLoc | None = None
+
+
+@dataclass(frozen=True)
+class Netlist:
+    """A whole robot controller, flat and immutable."""
+
+    name: str
+    cells: tuple[Cell, ...]
+    net_names: tuple[str, ...]
+    sensors: tuple[SensorSpec, ...] = ()
+    inputs: tuple[InputSpec, ...] = ()
+    outputs: tuple[OutputSpec, ...] = ()
+    actuators: tuple[ActuatorSpec, ...] = ()
+    behaviors: tuple[BehaviorSpec, ...] = ()
+    pins: PinBlock | None = None
+    source: str = "<netlist>"
+    #: Combinational cells in an order where every arg is computed first.
+    order: tuple[int, ...] = field(default=(), compare=False)
+
+    @property
+    def n_nets(self) -> int:
+        return len(self.cells)
+
+    def nets_of(self, op: Op) -> tuple[int, ...]:
+        return tuple(i for i, c in enumerate(self.cells) if c.op is op)
+
+    @property
+    def input_nets(self) -> tuple[int, ...]:
+        """INPUT nets in ``inputs`` order (the order evaluators take them)."""
+        return tuple(spec.net for spec in self.inputs)
+
+    @property
+    def rand_nets(self) -> tuple[int, ...]:
+        return self.nets_of(Op.RAND)
+
+    @property
+    def dff_nets(self) -> tuple[int, ...]:
+        return self.nets_of(Op.DFF)
+
+    @property
+    def output_nets(self) -> tuple[int, ...]:
+        return tuple(o.net for o in self.outputs)
+
+    def net(self, name: str) -> int:
+        """The net id of a named signal (KeyError if there is none)."""
+        try:
+            return self.net_names.index(name)
+        except ValueError:
+            raise KeyError(name) from None
+
+    def output(self, name: str) -> int:
+        for o in self.outputs:
+            if o.name == name:
+                return o.net
+        raise KeyError(name)
+
+
+class NetlistBuilder:
+    """Append-only construction of a :class:`Netlist`; ``build()`` checks it.
+
+    Used by the elaborator, the ALN compiler and property tests, so every
+    producer of IR goes through the same checks.
+    """
+
+    def __init__(self, name: str, source: str = "<netlist>") -> None:
+        self.name = name
+        self.source = source
+        self.cells: list[Cell] = []
+        self.net_names: list[str] = []
+        self.sensors: list[SensorSpec] = []
+        self.inputs: list[InputSpec] = []
+        self.outputs: list[OutputSpec] = []
+        self.actuators: list[ActuatorSpec] = []
+        self.behaviors: list[BehaviorSpec] = []
+        self.pins: PinBlock | None = None
+
+    def add(
+        self,
+        op: Op,
+        args: Sequence[int] = (),
+        param: float | int | None = None,
+        loc: SourceLoc | None = None,
+        name: str | None = None,
+    ) -> int:
+        """Add a cell; returns the net it drives.  ``name`` defaults to ``$<id>``."""
+        net = len(self.cells)
+        self.cells.append(Cell(Op(op), tuple(args), param, loc))
+        self.net_names.append(name if name is not None else f"${net}")
+        return net
+
+    def set_arg(self, net: int, index: int, value: int) -> None:
+        """Patch one arg (registers and forward references are wired late)."""
+        cell = self.cells[net]
+        args = list(cell.args)
+        args[index] = value
+        self.cells[net] = Cell(cell.op, tuple(args), cell.param, cell.loc)
+
+    def rename(self, net: int, name: str) -> None:
+        self.net_names[net] = name
+
+    def add_input(
+        self,
+        name: str,
+        sensor: str,
+        compare: str,
+        threshold: float,
+        loc: SourceLoc | None = None,
+    ) -> int:
+        net = self.add(Op.INPUT, (), None, loc, name)
+        self.inputs.append(InputSpec(net, name, sensor, compare, float(threshold), loc))
+        return net
+
+    def build(self) -> Netlist:
+        order = check(self.cells, self.net_names, self.inputs)
+        return Netlist(
+            name=self.name,
+            cells=tuple(self.cells),
+            net_names=tuple(self.net_names),
+            sensors=tuple(self.sensors),
+            inputs=tuple(self.inputs),
+            outputs=tuple(self.outputs),
+            actuators=tuple(self.actuators),
+            behaviors=tuple(self.behaviors),
+            pins=self.pins,
+            source=self.source,
+            order=order,
+        )
+
+
+def check(
+    cells: Sequence[Cell], net_names: Sequence[str], inputs: Iterable[InputSpec] = ()
+) -> tuple[int, ...]:
+    """Check arity, arg ranges, params and loops; return the levelised order.
+
+    Raises :class:`NetlistError` naming the cell, and for a combinational loop
+    lists every member with its source line.
+    """
+    n = len(cells)
+    for i, cell in enumerate(cells):
+        lo, hi = ARITY[cell.op]
+        if len(cell.args) < lo or (hi is not None and len(cell.args) > hi):
+            want = f"{lo}" if lo == hi else f"at least {lo}"
+            raise NetlistError(
+                f"'{net_names[i]}': {cell.op.value} takes {want} inputs, got {len(cell.args)}",
+                cell.loc,
+            )
+        for a in cell.args:
+            if not 0 <= a < n:
+                raise NetlistError(f"'{net_names[i]}': arg {a} is not a net", cell.loc)
+        if cell.op is Op.CONST and cell.param not in (0, 1):
+            raise NetlistError(f"'{net_names[i]}': constant must be 0 or 1", cell.loc)
+        if cell.op is Op.DFF and cell.param not in (0, 1):
+            raise NetlistError(f"'{net_names[i]}': register init must be 0 or 1", cell.loc)
+        if cell.op is Op.RAND and not (
+            isinstance(cell.param, (int, float)) and 0.0 <= float(cell.param) <= 1.0
+        ):
+            raise NetlistError(
+                f"'{net_names[i]}': random-bit probability must be in [0, 1]", cell.loc
+            )
+    input_nets = {spec.net for spec in inputs}
+    for i, cell in enumerate(cells):
+        if cell.op is Op.INPUT and i not in input_nets:
+            raise NetlistError(f"'{net_names[i]}': input has no thresholder", cell.loc)
+    return levelise(cells, net_names)
+
+
+def levelise(cells: Sequence[Cell], net_names: Sequence[str]) -> tuple[int, ...]:
+    """Topological order of the gate cells; a loop raises with every member."""
+    WHITE, GREY, BLACK = 0, 1, 2
+    colour = [WHITE] * len(cells)
+    order: list[int] = []
+    for root in range(len(cells)):
+        if colour[root] != WHITE or cells[root].op in SOURCE_OPS:
+            continue
+        # Iterative DFS keeping the path, so a loop can be printed in order.
+        stack: list[tuple[int, int]] = [(root, 0)]
+        colour[root] = GREY
+        while stack:
+            net, k = stack[-1]
+            args = cells[net].args
+            if k < len(args):
+                stack[-1] = (net, k + 1)
+                child = args[k]
+                if cells[child].op in SOURCE_OPS or colour[child] == BLACK:
+                    continue
+                if colour[child] == GREY:
+                    path = [s for s, _ in stack]
+                    loop = path[path.index(child):]
+                    raise _loop_error(cells, net_names, loop)
+                colour[child] = GREY
+                stack.append((child, 0))
+            else:
+                colour[net] = BLACK
+                order.append(net)
+                stack.pop()
+    return tuple(order)
+
+
+def _loop_error(cells: Sequence[Cell], net_names: Sequence[str], loop: list[int]) -> NetlistError:
+    named = [net for net in loop if not net_names[net].startswith("$")] or loop
+    first = named[0]
+    chain = " -> ".join(net_names[n] for n in [*loop, loop[0]] if not net_names[n].startswith("$"))
+    notes = []
+    seen_lines: set[tuple[str, int]] = set()
+    for net in loop:
+        loc = cells[net].loc
+        if loc and (loc.file, loc.line) not in seen_lines:
+            seen_lines.add((loc.file, loc.line))
+            notes.append((f"'{net_names[net]}' is part of the loop", loc))
+    return NetlistError(
+        f"combinational loop: {chain or net_names[first]} (put a register in the loop)",
+        cells[first].loc,
+        notes,
+    )
