@@ -1,0 +1,279 @@
+"""The compiled evaluator: one netlist, N robots (lanes) at once, bit-packed.
+
+Why: the tick loop steps every robot of a swarm (and sweeps step thousands)
+through the same netlist each tick.  Packing 64 robots into each ``uint64``
+word and issuing one numpy bitwise operation per cell over all words makes a
+gate cost the same for 1 robot as for 64, and close to numpy's raw bitwise
+throughput for a million.
+
+How: :func:`compile_netlist` generates Python source — one numpy call per
+cell, in the netlist's levelised order, each writing into a preallocated row
+(``out=``), n-ary gates as a chain of in-place calls — and compiles it once
+(the approach of PyRTL's FastSimulation).  :class:`Evaluator` binds that code
+to a buffer for a given number of lanes and keeps the register state.
+
+Buffer layout: one ``(rows, W)`` array of little-endian uint64, ``W =
+ceil(N / 64)``; lane ``j`` is bit ``j % 64`` of word ``j // 64``.  Rows are
+ordered inputs (``netlist.inputs`` order), random bits (``netlist.rand_nets``
+order), registers (``netlist.dff_nets`` order), constants, then gates, so the
+tick's inputs are written with one slice assignment.  Bits of padding lanes
+(``N <= j < 64 W``) are unspecified: unpacking drops them.
+
+API (bool arrays are ``(signals, N)``)::
+
+    ev = Evaluator(netlist, lanes=N, probes=(net, ...))
+    ev.reset()                              # registers to their init values
+    out = ev.step(inputs, rand)             # -> StepResult(outputs, probes)
+    ev.state                                # (n_dff, N) present state
+    ev.step_packed(in_words, rand_words)    # same on packed words -> out words
+    ev.combinational(in_w, rand_w, state_w, nets)   # no latch: for truth tables
+
+    bits = draw_random_bits(netlist, rng, N)   # the one place RAND bits are drawn
+    words = pack(bits); bits = unpack(words, N)
+
+``step`` evaluates the combinational logic from this tick's inputs, random
+bits and the present register state, returns the outputs and probes of this
+tick, then latches every register at once (a register whose next state is
+another register reads that register's *old* value: a shift register shifts).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..ir import Netlist, Op
+
+#: The dtype of packed words: lane j is bit j % 64 of word j // 64.
+WORD = np.dtype("<u8")
+ALL_ONES = np.uint64(0xFFFF_FFFF_FFFF_FFFF)
+
+
+def n_words(lanes: int) -> int:
+    """Words needed to hold ``lanes`` bits (at least one)."""
+    return max(1, -(-lanes // 64))
+
+
+def pack(bits: np.ndarray, words: int | None = None) -> np.ndarray:
+    """Bool ``(k, N)`` → packed ``(k, W)`` uint64, padding lanes zero."""
+    bits = np.asarray(bits, dtype=bool)
+    k, lanes = bits.shape
+    w = n_words(lanes) if words is None else words
+    packed = np.packbits(bits, axis=1, bitorder="little")
+    if packed.shape[1] == 8 * w:
+        return np.ascontiguousarray(packed).view(WORD)
+    out = np.zeros((k, 8 * w), dtype=np.uint8)
+    out[:, : packed.shape[1]] = packed
+    return out.view(WORD)
+
+
+def unpack(words: np.ndarray, lanes: int) -> np.ndarray:
+    """Packed ``(k, W)`` uint64 → bool ``(k, lanes)``."""
+    words = np.ascontiguousarray(words, dtype=WORD)
+    as_bytes = words.view(np.uint8).reshape(words.shape[0], 8 * words.shape[1])
+    return np.unpackbits(as_bytes, axis=1, count=lanes, bitorder="little").view(bool)
+
+
+def draw_random_bits(netlist: Netlist, rng: np.random.Generator, lanes: int) -> np.ndarray:
+    """This tick's RAND bits: bool ``(n_rand, lanes)`` in ``netlist.rand_nets`` order.
+
+    Bit ``(r, j)`` is 1 with the probability of RAND cell ``r``.  The tick
+    loop calls this once per tick with the run's one Generator and hands the
+    same array to whichever evaluator it uses.
+    """
+    p = np.array([float(netlist.cells[n].param) for n in netlist.rand_nets], dtype=float)
+    return rng.random((len(p), lanes)) < p[:, None]
+
+
+@dataclass(frozen=True)
+class Program:
+    """Generated, compiled code for one netlist, bindable to any lane count."""
+
+    netlist: Netlist
+    row_of: tuple[int, ...]  # net id -> buffer row
+    source: str  # the generated Python (for reading and debugging)
+    code: object  # compiled code object defining ``bind(rows)``
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.row_of)
+
+
+# Python's bitwise ufuncs, by the op that chains them.
+_CHAIN = {Op.AND: "AND", Op.NAND: "AND", Op.OR: "OR", Op.NOR: "OR", Op.XOR: "XOR", Op.XNOR: "XOR"}
+_NEGATED = {Op.NAND, Op.NOR, Op.XNOR}
+
+
+def compile_netlist(netlist: Netlist) -> Program:
+    """Generate and compile the per-cell numpy code for ``netlist``."""
+    first = [*netlist.input_nets, *netlist.rand_nets, *netlist.dff_nets, *netlist.nets_of(Op.CONST)]
+    seen = set(first)
+    rest = [i for i in range(netlist.n_nets) if i not in seen]
+    layout = first + rest
+    row_of = [0] * netlist.n_nets
+    for row, net in enumerate(layout):
+        row_of[net] = row
+
+    def r(net: int) -> str:
+        return f"r{row_of[net]}"
+
+    body: list[str] = []
+    used: set[int] = set()
+    for net in netlist.order:
+        cell = netlist.cells[net]
+        used.update(row_of[x] for x in (net, *cell.args))
+        o, a = r(net), [r(x) for x in cell.args]
+        if cell.op is Op.BUF:
+            body.append(f"COPY({o}, {a[0]})")
+        elif cell.op is Op.NOT:
+            body.append(f"INV({a[0]}, out={o})")
+        elif cell.op is Op.MUX:  # s ? a : b  ==  b ^ ((a ^ b) & s)
+            s, x, y = a
+            body += [f"XOR({x}, {y}, out={o})", f"AND({o}, {s}, out={o})", f"XOR({o}, {y}, out={o})"]
+        else:  # n-ary and/or/xor and their complements (levelise orders gates only)
+            fn = _CHAIN[cell.op]
+            body.append(f"{fn}({a[0]}, {a[1]}, out={o})")
+            body += [f"{fn}({o}, {x}, out={o})" for x in a[2:]]
+            if cell.op in _NEGATED:
+                body.append(f"INV({o}, out={o})")
+    lines = ["def bind(rows):"]
+    lines += [f"    r{k} = rows[{k}]" for k in sorted(used)]
+    lines.append("    def comb():")
+    lines += [f"        {line}" for line in body] or ["        pass"]
+    lines.append("    return comb")
+    source = "\n".join(lines) + "\n"
+    code = compile(source, f"<compiled netlist {netlist.name}>", "exec")
+    return Program(netlist, tuple(row_of), source, code)
+
+
+_NAMESPACE = {
+    "AND": np.bitwise_and,
+    "OR": np.bitwise_or,
+    "XOR": np.bitwise_xor,
+    "INV": np.invert,
+    "COPY": np.copyto,
+}
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """One tick's outputs (``netlist.outputs`` order) and probes, bool ``(k, N)``."""
+
+    outputs: np.ndarray
+    probes: np.ndarray
+
+
+class Evaluator:
+    """A compiled netlist bound to ``lanes`` robots, with their register state."""
+
+    def __init__(
+        self,
+        netlist: Netlist | Program,
+        lanes: int,
+        probes: Sequence[int] = (),
+    ) -> None:
+        self.program = netlist if isinstance(netlist, Program) else compile_netlist(netlist)
+        self.netlist = nl = self.program.netlist
+        if lanes < 1:
+            raise ValueError("lanes must be at least 1")
+        self.lanes = lanes
+        self.words = n_words(lanes)
+        self.buffer = np.zeros((self.program.n_rows, self.words), dtype=WORD)
+        self.n_inputs = len(nl.inputs)
+        self.n_rand = len(nl.rand_nets)
+        self.n_dff = len(nl.dff_nets)
+        base = self.n_inputs + self.n_rand
+        self._dff_rows = slice(base, base + self.n_dff)
+        row = self.program.row_of
+        self._next_rows = np.array([row[nl.cells[n].args[0]] for n in nl.dff_nets], dtype=np.intp)
+        self._output_rows = np.array([row[n] for n in nl.output_nets], dtype=np.intp)
+        self._probe_rows = np.array([row[n] for n in probes], dtype=np.intp)
+        self._init = np.array(
+            [ALL_ONES if nl.cells[n].param else 0 for n in nl.dff_nets], dtype=WORD
+        )
+        namespace = dict(_NAMESPACE)
+        exec(self.program.code, namespace)
+        self._comb = namespace["bind"](list(self.buffer))
+        for n in nl.nets_of(Op.CONST):
+            self.buffer[row[n]] = ALL_ONES if nl.cells[n].param else 0
+        self.reset()
+
+    def reset(self) -> None:
+        """Put every lane's registers back to their initial values."""
+        self.buffer[self._dff_rows] = self._init[:, None]
+
+    @property
+    def state(self) -> np.ndarray:
+        """Present register state, bool ``(n_dff, lanes)`` in ``dff_nets`` order."""
+        return unpack(self.buffer[self._dff_rows], self.lanes)
+
+    @state.setter
+    def state(self, bits: np.ndarray) -> None:
+        self.buffer[self._dff_rows] = pack(self._shaped(bits, self.n_dff, "state"), self.words)
+
+    def step(self, inputs: np.ndarray, rand: np.ndarray | None = None) -> StepResult:
+        """One tick for every lane: bool arrays in, bool arrays out."""
+        inputs = self._shaped(inputs, self.n_inputs, "inputs")
+        rand = self._shaped(rand, self.n_rand, "rand")
+        buf = self.buffer
+        if self.n_inputs:
+            buf[: self.n_inputs] = pack(inputs, self.words)
+        if self.n_rand:
+            buf[self.n_inputs : self.n_inputs + self.n_rand] = pack(rand, self.words)
+        self._comb()
+        result = StepResult(
+            unpack(buf[self._output_rows], self.lanes),
+            unpack(buf[self._probe_rows], self.lanes),
+        )
+        self._latch()
+        return result
+
+    def step_packed(self, inputs: np.ndarray, rand: np.ndarray | None = None) -> np.ndarray:
+        """One tick on packed words ``(n_inputs, W)``, ``(n_rand, W)``; returns output words."""
+        buf = self.buffer
+        if self.n_inputs:
+            buf[: self.n_inputs] = inputs
+        if self.n_rand:
+            buf[self.n_inputs : self.n_inputs + self.n_rand] = rand
+        self._comb()
+        out = buf[self._output_rows]
+        self._latch()
+        return out
+
+    def combinational(
+        self,
+        inputs: np.ndarray,
+        rand: np.ndarray,
+        state: np.ndarray,
+        nets: Sequence[int],
+    ) -> np.ndarray:
+        """Evaluate the logic from packed sources; return packed words of ``nets``.
+
+        Overwrites the register state with ``state`` and does not latch: the
+        truth table uses this to see next states as plain values.
+        """
+        buf = self.buffer
+        buf[: self.n_inputs] = inputs
+        buf[self.n_inputs : self.n_inputs + self.n_rand] = rand
+        buf[self._dff_rows] = state
+        self._comb()
+        return buf[np.array([self.program.row_of[n] for n in nets], dtype=np.intp)]
+
+    def run_comb(self) -> None:
+        """Evaluate the logic on the buffer as it is (the bench's inner loop)."""
+        self._comb()
+
+    def _latch(self) -> None:
+        if self.n_dff:
+            # Fancy indexing gathers every next state before any register is written.
+            self.buffer[self._dff_rows] = self.buffer[self._next_rows]
+
+    def _shaped(self, bits: np.ndarray | None, rows: int, what: str) -> np.ndarray:
+        if bits is None:
+            bits = np.zeros((rows, self.lanes), dtype=bool)
+        bits = np.asarray(bits, dtype=bool)
+        if bits.shape != (rows, self.lanes):
+            raise ValueError(f"{what}: expected shape {(rows, self.lanes)}, got {bits.shape}")
+        return bits
