@@ -25,7 +25,8 @@ from typing import Sequence
 from ..ir import Netlist, Op
 
 
-def _gate(op: Op, a: list[int]) -> int:
+def gate_value(op: Op, a: list[int]) -> int:
+    """The op table of :mod:`logicbots.ir` for one gate on 0/1 args."""
     if op is Op.BUF:
         return a[0]
     if op is Op.NOT:
@@ -80,7 +81,7 @@ def evaluate(
         cell = netlist.cells[net]
         args = [values[a] for a in cell.args]
         assert None not in args, "levelised order evaluates every arg first"
-        values[net] = _gate(cell.op, args)  # type: ignore[arg-type]
+        values[net] = gate_value(cell.op, args)  # type: ignore[arg-type]
     return values  # type: ignore[return-value]
 
 
