@@ -1,0 +1,450 @@
+"""The pymunk world: arena, lit box, differential-drive robots, one tick at a time.
+
+Why it is built this way (DESIGN.md §3):
+
+* Robots are driven by *bounded* forces, never by setting their velocity:
+  each robot has a kinematic control body joined to it by a ``PivotJoint``
+  and a ``GearJoint`` with ``max_bias = 0`` (pymunk's tank pattern).  The
+  joints pull the robot toward the control body's velocity with at most
+  ``motor_force`` (and ``motor_force * axle / 2`` of torque), which is also
+  the top-down friction that holds a stopped robot.  So one robot pushing the
+  box (ground friction ``box.friction`` > ``motor_force``) cannot move it,
+  and two pushing on the same side (2 × ``motor_force``) can.
+* The box's ground friction is the same joint pair, hung on a shapeless
+  static "ground" body that is *not* the wall body and not in the space.
+* Walls keep robots in.  With ``edges: open`` the box does not collide with
+  them, so it can be pushed over the edge line — the paper's "pushed off the
+  edge of the world"; the run finishes when the box's centre leaves the arena.
+* All body state moves through ``pymunk.batch`` (one numpy buffer for every
+  body, rows in insertion order: box, robots, control bodies); contacts come
+  from ``get_space_arbiters``.  The space is single-threaded, never sleeps and
+  steps with a fixed dt, so a run is reproducible bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+import pymunk.batch as pb
+
+from ..errors import ScenarioError
+from ..ir import SensorSpec
+from .scenario import Scenario
+from .sensing import Ambient, ContactSet, GroundTruth, resolve_specs, sense_fast
+from . import reference
+
+#: Collision categories.
+CAT_ROBOT, CAT_BOX, CAT_WALL = 1, 2, 4
+#: Robot radius: lengths are in robot diameters.
+RADIUS = 0.5
+#: Wall thickness, diameters (thick, so a crowd cannot squeeze a robot through).
+WALL_THICKNESS = 4.0
+#: Clearance kept between randomly placed robots and the box, diameters.
+PLACEMENT_GAP = 0.1
+
+_STATE = pb.BodyFields.POSITION | pb.BodyFields.ANGLE | pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
+_VEL = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
+_ARB_INT = pb.ArbiterFields.BODY_A_ID | pb.ArbiterFields.BODY_B_ID | pb.ArbiterFields.CONTACT_COUNT
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """One tick's state for rendering and traces (copies; lengths in diameters)."""
+
+    tick: int
+    positions: np.ndarray  # (N, 2)
+    headings: np.ndarray  # (N,) radians, counter-clockwise from +x
+    box_position: tuple[float, float]
+    box_angle: float
+    box_size: float
+    arena_size: float
+    light: float
+    finished: bool
+
+
+class World:
+    """A scenario made physical.  ``rng`` is the only source of randomness.
+
+    ``sensing="fast"`` reads state through ``pymunk.batch`` and computes all
+    sensors with numpy; ``sensing="reference"`` reads and writes body by body
+    and senses with per-robot pymunk queries — the naive baseline, and the
+    independent implementation the tests hold the fast one against.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        rng: np.random.Generator,
+        n_robots: int | None = None,
+        sensing: str = "fast",
+    ) -> None:
+        if sensing not in ("fast", "reference"):
+            raise ValueError(f"sensing must be 'fast' or 'reference', got {sensing!r}")
+        if n_robots is not None and n_robots != scenario.n_robots:
+            scenario = scenario.with_robots(n_robots)
+        self.scenario = scenario
+        self.rng = rng
+        self.sensing = sensing
+        self.n_robots = scenario.n_robots
+        self.robot_groups = np.concatenate(
+            [np.full(g.count, k, dtype=np.int64) for k, g in enumerate(scenario.robots)] or [np.zeros(0, np.int64)]
+        )
+        self.dt = scenario.physics.dt
+        self.tick = 0
+        self.collisions = 0
+        self._build_space()
+        starts = self._place_robots()
+        self._add_robots(starts)
+        self.ambient = Ambient.from_rng(scenario.ambient, scenario.arena.size, rng)
+        self._body_ids = self._read_ids()
+        n = self.n_robots
+        self._rows_robot = slice(1, 1 + n)
+        self._rows_ctrl = slice(1 + n, 1 + 2 * n)
+        self._state_buf = pb.Buffer()
+        self._arb_buf = pb.Buffer()
+        self._vel = np.zeros((len(self._body_ids), 3))
+        self._vel_buf = pb.Buffer()
+        self._vel_buf.set_float_buf(self._vel)
+        self.command = np.zeros(n)  # commanded forward speed, d/tick (for the back switch)
+        self._pairs_prev = np.zeros(0, dtype=np.int64)
+        self.contacts = ContactSet.empty()
+        self._read_state()
+        self.box_start = self.box_position.copy()
+        self.box_path: list[tuple[float, float]] = [tuple(self.box_position)]
+
+    # ------------------------------------------------------------------ build
+
+    def _build_space(self) -> None:
+        s = self.scenario
+        space = pymunk.Space()
+        space.threads = 1
+        space.iterations = s.physics.iterations
+        space.sleep_time_threshold = math.inf
+        space.collision_slop = 0.005
+        space.gravity = (0.0, 0.0)
+        self.space = space
+        self.ground = pymunk.Body(body_type=pymunk.Body.STATIC)  # friction anchor, not in the space
+        size, t = s.arena.size, WALL_THICKNESS
+        wall_mask = CAT_ROBOT | (CAT_BOX if s.arena.edges == "walls" else 0)
+        walls = [
+            [(-t, -t), (0, -t), (0, size + t), (-t, size + t)],
+            [(size, -t), (size + t, -t), (size + t, size + t), (size, size + t)],
+            [(-t, -t), (size + t, -t), (size + t, 0), (-t, 0)],
+            [(-t, size), (size + t, size), (size + t, size + t), (-t, size + t)],
+        ]
+        self.walls = []
+        for verts in walls:
+            shape = pymunk.Poly(space.static_body, verts)
+            shape.friction = s.robot.friction
+            shape.filter = pymunk.ShapeFilter(categories=CAT_WALL, mask=wall_mask)
+            self.walls.append(shape)
+        space.add(*self.walls)
+
+        b = s.box
+        box = pymunk.Body(b.mass, pymunk.moment_for_box(b.mass, (b.size, b.size)))
+        box.position = s.box_start
+        box.angle = math.radians(b.angle)
+        shape = pymunk.Poly.create_box(box, (b.size, b.size))
+        shape.friction = s.robot.friction
+        shape.filter = pymunk.ShapeFilter(
+            categories=CAT_BOX, mask=CAT_ROBOT | (CAT_WALL if s.arena.edges == "walls" else 0)
+        )
+        space.add(box, shape)
+        self.box, self.box_shape = box, shape
+        # Ground friction: a square plate under uniform pressure resists
+        # turning with 0.383 * side * (sliding friction force).
+        slide = pymunk.PivotJoint(self.ground, box, (0, 0), (0, 0))
+        slide.max_bias, slide.max_force = 0.0, b.friction
+        turn = pymunk.GearJoint(self.ground, box, 0.0, 1.0)
+        turn.max_bias, turn.max_force = 0.0, 0.3827 * b.size * b.friction
+        space.add(slide, turn)
+
+    def _place_robots(self) -> np.ndarray:
+        """Start poses (N, 3): given ones, then random non-overlapping ones from the rng."""
+        s = self.scenario
+        fixed = []
+        for g in s.robots:
+            poses = list(g.poses or ())[: g.count]
+            fixed.append([(x, y, math.radians(h)) for x, y, h in poses] + [None] * (g.count - len(poses)))
+        slots = [p for group in fixed for p in group]
+        size = s.arena.size
+        cell = 2 * RADIUS + PLACEMENT_GAP
+        grid: dict[tuple[int, int], list[int]] = {}
+        out = np.zeros((len(slots), 3))
+
+        def clear(x: float, y: float) -> bool:
+            cx, cy = int(x // cell), int(y // cell)
+            for gx in (cx - 1, cx, cx + 1):
+                for gy in (cy - 1, cy, cy + 1):
+                    for j in grid.get((gx, gy), ()):
+                        if (out[j, 0] - x) ** 2 + (out[j, 1] - y) ** 2 < cell * cell:
+                            return False
+            return True
+
+        def put(k: int, x: float, y: float, h: float) -> None:
+            out[k] = (x, y, h)
+            grid.setdefault((int(x // cell), int(y // cell)), []).append(k)
+
+        for k, p in enumerate(slots):
+            if p is not None:
+                put(k, *p)
+        box_x, box_y = s.box_start
+        ca, sa = math.cos(math.radians(s.box.angle)), math.sin(math.radians(s.box.angle))
+        half = s.box.size / 2
+        lo, hi = RADIUS + PLACEMENT_GAP / 2, size - RADIUS - PLACEMENT_GAP / 2
+        batch = 32
+        for k, p in enumerate(slots):
+            if p is not None:
+                continue
+            for _attempt in range(200):
+                xy = self.rng.uniform(lo, hi, size=(batch, 2))
+                heading = self.rng.uniform(0.0, 2 * math.pi, size=batch)
+                dx, dy = xy[:, 0] - box_x, xy[:, 1] - box_y
+                lx, ly = ca * dx + sa * dy, -sa * dx + ca * dy
+                ex = np.maximum(np.abs(lx) - half, 0.0)
+                ey = np.maximum(np.abs(ly) - half, 0.0)
+                off_box = ex * ex + ey * ey > (RADIUS + PLACEMENT_GAP) ** 2
+                for c in np.flatnonzero(off_box):
+                    if clear(xy[c, 0], xy[c, 1]):
+                        put(k, xy[c, 0], xy[c, 1], heading[c])
+                        break
+                else:
+                    continue
+                break
+            else:
+                raise ScenarioError(
+                    f"cannot place robot {k + 1} of {len(slots)} without overlap in the "
+                    f"{size:g} x {size:g} d arena ({len(slots) * math.pi / 4 / size**2:.0%} of the floor "
+                    f"would be robots); use a larger arena.size or fewer robots"
+                )
+        return out
+
+    def _add_robots(self, starts: np.ndarray) -> None:
+        s = self.scenario
+        r = s.robot
+        moment = pymunk.moment_for_circle(r.mass, 0, RADIUS)
+        self.robots: list[pymunk.Body] = []
+        self.robot_shapes: list[pymunk.Circle] = []
+        self.controls: list[pymunk.Body] = []
+        for k, (x, y, h) in enumerate(starts):
+            body = pymunk.Body(r.mass, moment)
+            body.position = (float(x), float(y))
+            body.angle = float(h)
+            shape = pymunk.Circle(body, RADIUS)
+            shape.friction = r.friction
+            shape.filter = pymunk.ShapeFilter(group=k + 1, categories=CAT_ROBOT)
+            self.space.add(body, shape)
+            self.robots.append(body)
+            self.robot_shapes.append(shape)
+        for k, body in enumerate(self.robots):
+            ctrl = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            ctrl.position = body.position
+            drive = pymunk.PivotJoint(ctrl, body, (0, 0), (0, 0))
+            drive.max_bias, drive.max_force = 0.0, r.motor_force
+            steer = pymunk.GearJoint(ctrl, body, 0.0, 1.0)
+            steer.max_bias, steer.max_force = 0.0, r.motor_force * r.axle / 2
+            self.space.add(ctrl, drive, steer)
+            self.controls.append(ctrl)
+
+    def _read_ids(self) -> np.ndarray:
+        buf = pb.Buffer()
+        pb.get_space_bodies(self.space, pb.BodyFields.BODY_ID, buf)
+        ids = np.frombuffer(buf.int_buf(), dtype=np.uintp).astype(np.uint64)
+        want = [self.box.id] + [b.id for b in self.robots] + [c.id for c in self.controls]
+        # Rows follow insertion order (box, robots, controls), then the wall
+        # body; pymunk.batch is experimental, so check rather than trust.
+        if ids[: len(want)].tolist() != want or len(ids) != len(want) + 1:
+            raise RuntimeError("pymunk.batch body order differs from insertion order")
+        # id -> code: robot k -> k, box -> N, anything else (walls) -> N + 1
+        codes = np.concatenate([[self.n_robots], np.arange(self.n_robots)])
+        order = np.argsort(ids[: 1 + self.n_robots], kind="stable")
+        self._id_sorted = ids[: 1 + self.n_robots][order]
+        self._id_code = codes[order]
+        return ids
+
+    # ------------------------------------------------------------------ state
+
+    def _read_state(self) -> None:
+        n = self.n_robots
+        if self.sensing == "fast":
+            buf = self._state_buf
+            buf.clear()
+            pb.get_space_bodies(self.space, _STATE, buf)
+            st = np.frombuffer(buf.float_buf()).reshape(-1, 6)
+            self.positions = st[self._rows_robot, 0:2].copy()
+            self.headings = st[self._rows_robot, 2].copy()
+            self.velocities = st[self._rows_robot, 3:5].copy()
+            self.spins = st[self._rows_robot, 5].copy()
+            self._vel[:] = st[:, 3:6]
+            self.box_position = st[0, 0:2].copy()
+            self.box_angle = float(st[0, 2])
+        else:
+            self.positions = np.array([tuple(b.position) for b in self.robots]).reshape(n, 2)
+            self.headings = np.array([b.angle for b in self.robots])
+            self.velocities = np.array([tuple(b.velocity) for b in self.robots]).reshape(n, 2)
+            self.spins = np.array([b.angular_velocity for b in self.robots])
+            self.box_position = np.array(tuple(self.box.position))
+            self.box_angle = float(self.box.angle)
+        self._read_contacts()
+
+    def _read_contacts(self) -> None:
+        """Touching pairs after the step: for bump switches and the collision count."""
+        buf = self._arb_buf
+        buf.clear()
+        pb.get_space_arbiters(self.space, _ARB_INT | pb.ArbiterFields.NORMAL, buf)
+        ints = np.frombuffer(buf.int_buf(), dtype=np.uintp).reshape(-1, 3)
+        normals = np.frombuffer(buf.float_buf()).reshape(-1, 2)
+        touching = ints[:, 2] > 0
+        a = self._code_of(ints[touching, 0].astype(np.uint64))
+        b = self._code_of(ints[touching, 1].astype(np.uint64))
+        normal = normals[touching]
+        n = self.n_robots
+        with_robot = (a < n) | (b < n)
+        a, b, normal = a[with_robot], b[with_robot], normal[with_robot]
+        # The normal points from body a to body b: a robot's contact lies along
+        # the normal if it is a, against it if it is b.
+        side_a, side_b = a < n, b < n
+        robot = np.concatenate([a[side_a], b[side_b]])
+        direction = np.concatenate([normal[side_a], -normal[side_b]])
+        self.contacts = ContactSet(robot, np.arctan2(direction[:, 1], direction[:, 0]))
+        keys = np.unique(np.minimum(a, b) * (n + 2) + np.maximum(a, b))
+        self.collisions += int(np.count_nonzero(~np.isin(keys, self._pairs_prev, assume_unique=True)))
+        self._pairs_prev = keys
+
+    def _code_of(self, ids: np.ndarray) -> np.ndarray:
+        pos = np.searchsorted(self._id_sorted, ids)
+        pos = np.minimum(pos, len(self._id_sorted) - 1)
+        hit = self._id_sorted[pos] == ids
+        return np.where(hit, self._id_code[pos], self.n_robots + 1)
+
+    # ------------------------------------------------------------------ public
+
+    @property
+    def speeds(self):  # noqa: ANN201 - the scenario's Speeds
+        return self.scenario.speeds
+
+    def truth(self) -> GroundTruth:
+        """The state sensors read, as plain arrays."""
+        return GroundTruth(
+            positions=self.positions,
+            headings=self.headings,
+            velocities=self.velocities,
+            command=self.command,
+            box_position=self.box_position,
+            box_angle=self.box_angle,
+            box_size=self.scenario.box.size,
+            box_light=self.scenario.box.light,
+            arena_size=self.scenario.arena.size,
+            dt=self.dt,
+            contacts=self.contacts,
+        )
+
+    def resolve_specs(self, specs: "list[SensorSpec] | tuple[SensorSpec, ...]") -> tuple[SensorSpec, ...]:
+        """The specs with the scenario's per-name overrides applied (draw these cones)."""
+        return resolve_specs(specs, self.scenario)
+
+    def sense(self, specs: "list[SensorSpec] | tuple[SensorSpec, ...]", robots: np.ndarray | None = None) -> np.ndarray:
+        """Readings, float64 (len(specs), len(robots)); all robots when ``robots`` is None.
+
+        Noise (Gaussian, sigma from the spec's ``noise`` option, a scenario
+        override, or the scenario's ``noise``) is drawn from the world's rng.
+        """
+        idx = np.arange(self.n_robots) if robots is None else np.asarray(robots, dtype=np.int64)
+        specs = self.resolve_specs(specs)
+        if self.sensing == "fast":
+            out = sense_fast(specs, self.truth(), self.ambient, idx)
+        else:
+            out = reference.sense(self, specs, idx)
+        for k, spec in enumerate(specs):
+            sigma = float(dict(spec.options).get("noise", self.scenario.noise))
+            if sigma > 0:
+                out[k] += self.rng.normal(0.0, sigma, size=len(idx))
+        return out
+
+    def drive(self, left: np.ndarray, right: np.ndarray) -> None:
+        """Set wheel target speeds (diameters per tick) for every robot.
+
+        The control bodies move at the differential-drive velocity; the
+        bounded joints then pull each robot after its control body.
+        """
+        left = np.asarray(left, dtype=np.float64)
+        right = np.asarray(right, dtype=np.float64)
+        if left.shape != (self.n_robots,) or right.shape != (self.n_robots,):
+            raise ValueError(f"drive wants two arrays of {self.n_robots} wheel speeds")
+        dt = self.dt
+        forward = (left + right) / 2
+        spin = (right - left) / self.scenario.robot.axle / dt
+        # Aim along the heading half-way through the tick, so arcs stay arcs.
+        mid = self.headings + spin * dt / 2
+        self.command = forward
+        if self.sensing == "fast":
+            ctrl = self._vel[self._rows_ctrl]
+            ctrl[:, 0] = forward / dt * np.cos(mid)
+            ctrl[:, 1] = forward / dt * np.sin(mid)
+            ctrl[:, 2] = spin
+            self._vel[self._rows_ctrl] = ctrl
+        else:
+            for k, c in enumerate(self.controls):
+                v = float(forward[k]) / dt
+                c.velocity = (v * math.cos(mid[k]), v * math.sin(mid[k]))
+                c.angular_velocity = float(spin[k])
+
+    def step(self) -> None:
+        """Advance one tick (the scenario's dt, in ``physics.substeps`` pymunk steps)."""
+        if self.sensing == "fast":
+            pb.set_space_bodies(self.space, _VEL, self._vel_buf)
+        h = self.dt / self.scenario.physics.substeps
+        for _ in range(self.scenario.physics.substeps):
+            self.space.step(h)
+        self.tick += 1
+        self._read_state()
+        self.box_path.append((float(self.box_position[0]), float(self.box_position[1])))
+
+    @property
+    def box_displacement(self) -> float:
+        """How far the box's centre is from where it started, diameters."""
+        return float(np.hypot(*(self.box_position - self.box_start)))
+
+    @property
+    def box_off_edge(self) -> bool:
+        x, y = self.box_position
+        size = self.scenario.arena.size
+        return not (0.0 <= x <= size and 0.0 <= y <= size)
+
+    @property
+    def finished(self) -> bool:
+        """The stop condition: box pushed off the edge (and/or moved far enough)."""
+        stop = self.scenario.stop
+        if stop.box_off_edge and self.box_off_edge:
+            return True
+        return stop.box_displacement is not None and self.box_displacement >= stop.box_displacement
+
+    def forward_speed(self) -> np.ndarray:
+        """Each robot's speed along its heading, diameters per tick (signed)."""
+        return (self.velocities[:, 0] * np.cos(self.headings) + self.velocities[:, 1] * np.sin(self.headings)) * self.dt
+
+    def snapshot(self) -> Snapshot:
+        return Snapshot(
+            tick=self.tick,
+            positions=self.positions.copy(),
+            headings=self.headings.copy(),
+            box_position=(float(self.box_position[0]), float(self.box_position[1])),
+            box_angle=self.box_angle,
+            box_size=self.scenario.box.size,
+            arena_size=self.scenario.arena.size,
+            light=self.scenario.box.light,
+            finished=self.finished,
+        )
+
+    def state_hash(self) -> str:
+        """SHA-256 of every body's position, angle and velocity (determinism tests)."""
+        import hashlib
+
+        h = hashlib.sha256()
+        for arr in (self.positions, self.headings, self.velocities, self.spins, self.box_position):
+            h.update(np.ascontiguousarray(arr, dtype=np.float64).tobytes())
+        h.update(np.float64(self.box_angle).tobytes())
+        return h.hexdigest()
