@@ -1,0 +1,236 @@
+"""The tick loop: the one place a world and netlists meet.
+
+The world (``logicbots.world``) knows nothing of netlists and the evaluator
+(``logicbots.sim``) nothing of pymunk.  Each tick this module hands plain
+numpy arrays between them::
+
+    readings = world.sense(sensors)          # analog, (n_sensors, n)
+    bits     = thresholders(readings)        # the InputSpecs, (n_inputs, n)
+    rand     = draw_random_bits(...)         # the one seeded Generator
+    outputs  = evaluator.step(bits, rand)    # motor bits, behaviour probes
+    world.drive(decode(left), decode(right)) # motor codes -> wheel speeds
+    world.step()
+
+A population may mix netlists: every scenario robot group is a
+:class:`Controller` — one compiled evaluator stepping all that group's robots
+as lanes.  ``evaluator="interpreter"`` steps each robot through the
+reference interpreter instead (the naive baseline of ``logicbots bench``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .errors import NetlistError
+from .ir import Netlist
+from .sim.compiled import Evaluator, draw_random_bits
+from .sim.interpreter import Interpreter
+from .world import Scenario, World
+
+
+@dataclass(frozen=True)
+class Thresholders:
+    """Every InputSpec of a netlist as arrays: ``bit = reading[sensor] <cmp> threshold``."""
+
+    sensor: np.ndarray  # (n_inputs,) row of each input's sensor in netlist.sensors
+    threshold: np.ndarray  # (n_inputs, 1)
+    greater: np.ndarray  # (n_inputs, 1) True for '>', False for '<'
+
+    @classmethod
+    def of(cls, netlist: Netlist) -> "Thresholders":
+        row = {s.name: k for k, s in enumerate(netlist.sensors)}
+        sensor = np.array([row[i.sensor] for i in netlist.inputs], dtype=np.intp)
+        threshold = np.array([[i.threshold] for i in netlist.inputs], dtype=np.float64)
+        greater = np.array([[i.compare == ">"] for i in netlist.inputs], dtype=bool)
+        return cls(sensor, threshold.reshape(-1, 1), greater.reshape(-1, 1))
+
+    def __call__(self, readings: np.ndarray) -> np.ndarray:
+        r = readings[self.sensor]
+        return np.where(self.greater, r > self.threshold, r < self.threshold)
+
+
+def motor_bits(netlist: Netlist, side: str) -> tuple[int, int] | None:
+    """Output rows (msb, lsb) of the two-bit wheel motor on ``side``, if declared."""
+    for act in netlist.actuators:
+        if act.kind == "motor" and act.side == side:
+            if len(act.bits) != 2:
+                raise NetlistError(f"motor '{act.name}' needs two control bits", act.loc)
+            names = [o.name for o in netlist.outputs]
+            return names.index(act.bits[0]), names.index(act.bits[1])
+    return None
+
+
+class Controller:
+    """One netlist driving a group of robots (lanes), with its register state."""
+
+    def __init__(
+        self,
+        netlist: Netlist,
+        robots: np.ndarray,
+        evaluator: str = "compiled",
+        probes: Sequence[int] = (),
+    ) -> None:
+        self.netlist = netlist
+        self.robots = robots
+        self.thresholders = Thresholders.of(netlist)
+        self.left = motor_bits(netlist, "left")
+        self.right = motor_bits(netlist, "right")
+        #: probe rows: every behaviour's active net first, then the extra probes
+        self.behavior_nets = tuple(b.active for b in netlist.behaviors)
+        self.probe_nets = self.behavior_nets + tuple(probes)
+        self.kind = evaluator
+        n = len(robots)
+        if evaluator == "compiled":
+            self._compiled = Evaluator(netlist, max(n, 1), probes=self.probe_nets)
+        elif evaluator == "interpreter":
+            self._robots = [Interpreter(netlist) for _ in range(n)]
+        else:
+            raise ValueError(f"evaluator must be 'compiled' or 'interpreter', got {evaluator!r}")
+
+    def step(self, bits: np.ndarray, rand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Outputs ``(n_outputs, n)`` and probes ``(n_probes, n)`` for this tick."""
+        if self.kind == "compiled":
+            res = self._compiled.step(bits, rand)
+            return res.outputs, res.probes
+        outs = np.zeros((len(self.netlist.outputs), len(self.robots)), dtype=bool)
+        probes = np.zeros((len(self.probe_nets), len(self.robots)), dtype=bool)
+        for k, robot in enumerate(self._robots):
+            values = robot.step(bits[:, k], rand[:, k])
+            outs[:, k] = values
+            probes[:, k] = [robot.values[n] for n in self.probe_nets]
+        return outs, probes
+
+    def motor_codes(self, outputs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Left and right wheel command codes 0..3 (``ir.MOTOR_COMMANDS``)."""
+        zero = np.zeros(outputs.shape[1], dtype=np.int64)
+
+        def code(rows: tuple[int, int] | None) -> np.ndarray:
+            if rows is None:
+                return zero
+            return 2 * outputs[rows[0]].astype(np.int64) + outputs[rows[1]]
+
+        return code(self.left), code(self.right)
+
+
+@dataclass
+class TickRecord:
+    """What happened to every robot in one tick (for traces, VCD and --step)."""
+
+    tick: int
+    readings: list[np.ndarray]  # per controller (n_sensors, n)
+    bits: list[np.ndarray]  # per controller (n_inputs, n)
+    probes: list[np.ndarray]  # per controller (n_probes, n)
+    left: np.ndarray  # (N,) motor codes
+    right: np.ndarray
+
+
+@dataclass
+class RunSummary:
+    """The answer to "did they push the box?" — the CLI's summary and ``--json``."""
+
+    finished: bool
+    steps: int
+    box_displacement: float
+    seed: int
+    robots: int
+    collisions: int
+    netlists: list[str]
+    steps_per_diameter: float | None = None
+    finished_at: int | None = None
+    box_path: list[tuple[float, float]] = field(default_factory=list, repr=False)
+
+    def as_dict(self) -> dict:
+        d = {k: v for k, v in self.__dict__.items() if k != "box_path"}
+        return d
+
+
+class Simulation:
+    """A world plus one controller per robot group; ``tick()`` advances both."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        netlists: Sequence[Netlist],
+        rng: np.random.Generator,
+        *,
+        sensing: str = "fast",
+        evaluator: str = "compiled",
+        probes: Sequence[Sequence[int]] | None = None,
+    ) -> None:
+        if len(netlists) != len(scenario.robots):
+            raise ValueError("one netlist per scenario robot group")
+        self.scenario = scenario
+        self.rng = rng
+        self.world = World(scenario, rng, sensing=sensing)
+        groups = self.world.robot_groups
+        self.controllers = [
+            Controller(
+                nl,
+                np.flatnonzero(groups == k),
+                evaluator,
+                probes[k] if probes else (),
+            )
+            for k, nl in enumerate(netlists)
+        ]
+        self._speed = np.array(scenario.speeds.table(), dtype=np.float64)
+        n = self.world.n_robots
+        self._left = np.zeros(n, dtype=np.int64)
+        self._right = np.zeros(n, dtype=np.int64)
+
+    def tick(self) -> TickRecord:
+        """Sense, think, act, step: one tick for every robot."""
+        readings, bits, probes = [], [], []
+        for c in self.controllers:
+            if len(c.robots) == 0:
+                continue
+            r = self.world.sense(c.netlist.sensors, c.robots)
+            b = c.thresholders(r)
+            rand = draw_random_bits(c.netlist, self.rng, len(c.robots))
+            out, pr = c.step(b, rand)
+            left, right = c.motor_codes(out)
+            self._left[c.robots] = left
+            self._right[c.robots] = right
+            readings.append(r)
+            bits.append(b)
+            probes.append(pr)
+        record = TickRecord(
+            self.world.tick, readings, bits, probes, self._left.copy(), self._right.copy()
+        )
+        self.world.drive(self._speed[self._left], self._speed[self._right])
+        self.world.step()
+        return record
+
+    def run(
+        self,
+        steps: int | None = None,
+        on_tick: Callable[[TickRecord], None] | None = None,
+        stop_when_finished: bool = True,
+    ) -> int:
+        """Tick until the stop condition or ``steps`` (default: the scenario's limit)."""
+        limit = self.scenario.steps if steps is None else steps
+        for _ in range(limit):
+            record = self.tick()
+            if on_tick:
+                on_tick(record)
+            if stop_when_finished and self.world.finished:
+                break
+        return self.world.tick
+
+    def summary(self, seed: int) -> RunSummary:
+        w = self.world
+        disp = w.box_displacement
+        return RunSummary(
+            finished=w.finished,
+            steps=w.tick,
+            box_displacement=round(disp, 6),
+            seed=seed,
+            robots=w.n_robots,
+            collisions=w.collisions,
+            netlists=[c.netlist.name for c in self.controllers],
+            steps_per_diameter=round(w.tick / disp, 3) if disp > 1e-9 else None,
+            finished_at=w.tick if w.finished else None,
+            box_path=list(w.box_path),
+        )
