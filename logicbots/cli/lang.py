@@ -1,0 +1,99 @@
+"""``logicbots check`` and ``logicbots lower``: the language front end's commands.
+
+``check`` parses and elaborates a ``.net`` file and prints a one-paragraph
+summary (or one JSON object with ``--json``); warnings go to stderr.
+``lower`` prints the netlist's stable flat text form
+(:func:`logicbots.lang.lower_text`), which is itself a valid ``.net`` file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..errors import Warning_
+from ..ir import Netlist, Op
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    check = sub.add_parser(
+        "check",
+        help="parse and check a netlist, print a summary",
+        description=(
+            "Parse and elaborate a .net file (language reference: netlists/README.md) "
+            "and print what it holds: sensors, thresholded inputs, random bits, "
+            "registers, cells, outputs and behaviours. Warnings (a sensor or input "
+            "nothing reads) go to stderr. Exit 1 with file:line:col on an error."
+        ),
+    )
+    check.add_argument("netlist", metavar="NETLIST", help="a .net file")
+    check.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    check.set_defaults(run=run_check)
+
+    lower = sub.add_parser(
+        "lower",
+        help="print a netlist's flat IR, one line per net",
+        description=(
+            "Print the elaborated Netlist IR as flat .net text: one line per net in "
+            "net order, then behaviours, actuators and the pin block. The output is "
+            "stable (golden tests use it) and parses back to the same IR."
+        ),
+    )
+    lower.add_argument("netlist", metavar="NETLIST", help="a .net file")
+    lower.set_defaults(run=run_lower)
+
+
+def _warn(w: Warning_) -> None:
+    print(w.render(), file=sys.stderr)
+
+
+def summary(netlist: Netlist) -> dict:
+    """The facts ``check`` reports, as plain data."""
+    gates = sum(1 for c in netlist.cells if c.op not in (Op.INPUT, Op.RAND, Op.DFF, Op.CONST))
+    return {
+        "robot": netlist.name,
+        "source": netlist.source,
+        "sensors": [s.name for s in netlist.sensors],
+        "inputs": [i.name for i in netlist.inputs],
+        "random_bits": len(netlist.rand_nets),
+        "registers": len(netlist.dff_nets),
+        "cells": netlist.n_nets,
+        "gates": gates,
+        "outputs": [o.name for o in netlist.outputs],
+        "behaviors": [b.name for b in netlist.behaviors],
+        "actuators": [a.name for a in netlist.actuators],
+        "pal_device": netlist.pins.device if netlist.pins else None,
+    }
+
+
+def _list(items: list[str]) -> str:
+    return f" ({', '.join(items)})" if items else ""
+
+
+def run_check(args: argparse.Namespace) -> int:
+    from ..lang import load_netlist
+
+    netlist = load_netlist(args.netlist, warn=_warn)
+    s = summary(netlist)
+    if args.json:
+        print(json.dumps(s, indent=2))
+        return 0
+    pal = f"; pins assigned for {s['pal_device']}" if s["pal_device"] else ""
+    print(
+        f"{s['source']}: robot {s['robot']} is well formed: "
+        f"{len(s['sensors'])} sensors{_list(s['sensors'])}, "
+        f"{len(s['inputs'])} thresholded inputs{_list(s['inputs'])}, "
+        f"{s['random_bits']} random bits, {s['registers']} registers, "
+        f"{s['cells']} cells ({s['gates']} gates), "
+        f"{len(s['outputs'])} outputs{_list(s['outputs'])}, "
+        f"{len(s['behaviors'])} behaviours{_list(s['behaviors'])}{pal}."
+    )
+    return 0
+
+
+def run_lower(args: argparse.Namespace) -> int:
+    from ..lang import load_netlist, lower_text
+
+    sys.stdout.write(lower_text(load_netlist(args.netlist, warn=_warn)))
+    return 0
