@@ -1,0 +1,82 @@
+"""``logicbots truth-table`` and ``logicbots export-blif``: printing only.
+
+Both load a ``.net`` file through :func:`logicbots.lang.load_netlist` and hand
+the IR to a library call (:func:`logicbots.sim.truth_table`,
+:func:`logicbots.export.blif.write_blif`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import LogicbotsError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    tt = sub.add_parser(
+        "truth-table",
+        help="print every input combination of a netlist's logic",
+        description=(
+            "Enumerate every combination of the combinational part's sources: "
+            "thresholded inputs, random bits and register present states (registers "
+            "appear as present-state inputs and next-state outputs, named NAME'). "
+            "Row r has source j equal to bit j of r. Refused above 24 sources."
+        ),
+    )
+    tt.add_argument("netlist", metavar="NETLIST", help="a .net file")
+    tt.add_argument("--format", choices=("csv", "markdown"), default="csv", help="table format (default csv)")
+    tt.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+    tt.set_defaults(run=run_truth_table)
+
+    bl = sub.add_parser(
+        "export-blif",
+        help="write a netlist as BLIF for yosys, berkeley-abc or PyRTL",
+        description=(
+            "Write the netlist as one BLIF model: thresholded inputs and random bits as "
+            ".inputs (plus 'clk' when there are registers), on-set .names covers, one "
+            ".latch per register with its initial value."
+        ),
+    )
+    bl.add_argument("netlist", metavar="NETLIST", help="a .net file")
+    bl.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+    bl.set_defaults(run=run_export_blif)
+
+
+def _load(path: str):
+    from ..lang import load_netlist
+
+    return load_netlist(path)
+
+
+def _write_out(path: str | None, text: str) -> None:
+    if path is None or path == "-":
+        sys.stdout.write(text)
+        return
+    try:
+        Path(path).write_text(text)
+    except OSError as err:
+        raise LogicbotsError(f"cannot write '{path}': {err.strerror}") from None
+
+
+def run_truth_table(args: argparse.Namespace) -> int:
+    from ..sim.truthtable import truth_table, write_table
+
+    table = truth_table(_load(args.netlist))
+    if args.output is None or args.output == "-":
+        write_table(table, sys.stdout, args.format)
+        return 0
+    try:
+        with open(args.output, "w") as out:
+            write_table(table, out, args.format)
+    except OSError as err:
+        raise LogicbotsError(f"cannot write '{args.output}': {err.strerror}") from None
+    return 0
+
+
+def run_export_blif(args: argparse.Namespace) -> int:
+    from ..export.blif import write_blif
+
+    _write_out(args.output, write_blif(_load(args.netlist)))
+    return 0

@@ -1,0 +1,71 @@
+"""The bench: structure only (keys present, values positive) — never timings."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import pytest
+
+from logicbots import bench
+from logicbots.cli import main
+
+
+@pytest.fixture
+def tiny(monkeypatch):
+    monkeypatch.setattr(bench, "QUICK_MIN_TIME", 0.0005)
+
+
+def check_evaluator_section(section: dict, pyrtl: bool) -> None:
+    assert section["title"]
+    rows = section["rows"]
+    logics = {r["logic"] for r in rows}
+    assert any(name.startswith("random netlist") for name in logics)
+    assert sorted({r["lanes"] for r in rows}) == list(bench.LANES)
+    assert len(rows) == len(logics) * len(bench.LANES)
+    for r in rows:
+        assert r["gates"] > 0
+        assert r["compiled gate-evals/s"] > 0 and r["with bool I/O"] > 0 and r["x interpreter"] > 0
+        assert (r["x PyRTL"] > 0) if pyrtl else r["x PyRTL"] == "not installed"
+    assert section["numpy_bitwise_and_lane_ops_per_s_1M"] > 0
+    for target in section["targets"].values():
+        assert target["value"] > 0 and isinstance(target["met"], bool)
+    assert ("x PyRTL at 10,000 lanes >= 20" in section["targets"]) == pyrtl
+    for info in section["logics"]:
+        assert info["interpreter_gate_evals_per_s"] > 0
+
+
+def test_bench_json_structure(tiny, capsys):
+    pytest.importorskip("pyrtl")
+    assert main(["bench", "--quick", "--json"]) == 0
+    captured = capsys.readouterr()
+    result = json.loads(captured.out)  # exactly one JSON object on stdout
+    assert result["quick"] is True
+    assert set(result["machine"]) == {"python", "numpy", "platform", "processor"}
+    assert set(result["sections"]) == {name for name, _ in bench.SECTIONS}
+    check_evaluator_section(result["sections"]["evaluator"], pyrtl=True)
+    assert "bench: section evaluator" in captured.err
+
+
+def test_bench_without_pyrtl_and_human_table(tiny, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "pyrtl", None)  # import pyrtl -> ImportError
+    assert main(["bench", "--quick", "--section", "evaluator"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("logicbots bench --quick: Python")
+    assert "Netlist evaluation (gate evaluations per second)" in out
+    assert "not installed" in out and "1,000,000" in out
+    section = bench.run(quick=True, only=["evaluator"])["sections"]["evaluator"]
+    check_evaluator_section(section, pyrtl=False)
+
+
+def test_random_netlist_is_seeded():
+    import numpy as np
+
+    a = bench.random_netlist(np.random.default_rng(5), n_gates=50)
+    b = bench.random_netlist(np.random.default_rng(5), n_gates=50)
+    assert a == b and len(a.order) == 50 and len(a.dff_nets) == 8
+
+
+def test_unknown_section_is_refused():
+    with pytest.raises(ValueError, match="unknown bench section"):
+        bench.run(quick=True, only=["nope"])

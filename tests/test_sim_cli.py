@@ -1,0 +1,70 @@
+"""``logicbots truth-table`` and ``logicbots export-blif`` on real .net files."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from logicbots.cli import main
+from logicbots.sim import truth_table
+
+load_netlist = pytest.importorskip("logicbots.lang").load_netlist
+
+AGF = Path(__file__).resolve().parent.parent / "netlists" / "avoid_goal_find.net"
+needs_agf = pytest.mark.skipif(not AGF.exists(), reason="netlists/avoid_goal_find.net not written yet")
+
+
+@needs_agf
+def test_truth_table_csv_matches_library(capsys):
+    assert main(["truth-table", str(AGF)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    nl = load_netlist(AGF)
+    tt = truth_table(nl)
+    assert lines[0].split(",") == [*tt.source_names, *tt.result_names]
+    assert len(lines) == 1 + tt.n_rows
+    for r in (0, 1, tt.n_rows // 3, tt.n_rows - 1):
+        src, res = tt.row(r)
+        assert lines[1 + r] == ",".join(map(str, (*src, *res)))
+
+
+@needs_agf
+def test_truth_table_markdown_to_file(tmp_path):
+    out = tmp_path / "t.md"
+    assert main(["truth-table", str(AGF), "--format", "markdown", "-o", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("| ") and lines[1].startswith("|:-:|")
+    assert len(lines) == 2 + truth_table(load_netlist(AGF)).n_rows
+
+
+@needs_agf
+@pytest.mark.skipif(not (shutil.which("berkeley-abc") or shutil.which("abc")), reason="no berkeley-abc")
+def test_export_blif_of_avoid_goal_find_is_equivalent(tmp_path):
+    from test_blif import reference_blif
+
+    ours = tmp_path / "agf.blif"
+    assert main(["export-blif", str(AGF), "-o", str(ours)]) == 0
+    ref = tmp_path / "ref.blif"
+    ref.write_text(reference_blif(load_netlist(AGF)))
+    abc = shutil.which("berkeley-abc") or shutil.which("abc")
+    out = subprocess.run([abc, "-c", f"cec {ours} {ref}"], capture_output=True, text=True).stdout
+    assert "Networks are equivalent" in out, out
+
+
+def test_missing_file_is_a_user_error(tmp_path, capsys):
+    missing = tmp_path / "nope.net"
+    assert main(["truth-table", str(missing)]) == 1
+    assert main(["export-blif", str(missing)]) == 1
+    err = capsys.readouterr().err
+    assert "error:" in err and "Traceback" not in err
+
+
+@needs_agf
+def test_unwritable_output_is_a_user_error(tmp_path, capsys):
+    target = tmp_path / "no" / "such" / "dir.blif"
+    assert main(["export-blif", str(AGF), "-o", str(target)]) == 1
+    assert main(["truth-table", str(AGF), "-o", str(target)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("error: cannot write") == 2
