@@ -117,7 +117,7 @@ def test_one_changed_gate_is_caught_exactly_when_it_matters(tmp_path, nl):
     if not gates:
         return
     bad = mutate(nl, gates[len(gates) // 2])
-    changed = not (truth_table(bad).words == truth_table(nl).words).all()
+    changed = bool((truth_table(bad).columns() != truth_table(nl).columns()).any())
     ours = write(tmp_path, "mutant.blif", write_blif(bad))
     ref = write(tmp_path, "ref.blif", reference_blif(nl))
     assert equivalent(ours, ref, sequential=False) is not changed
@@ -204,3 +204,25 @@ def test_yosys_reads_our_blif(tmp_path, nl):
         capture_output=True, text=True, timeout=60,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+@SETTINGS
+@given(nl=netlists(max_inputs=5, max_cells=20))
+def test_pyrtl_simulating_our_blif_agrees_with_interpreter(nl):
+    """A third, outside implementation: PyRTL reads our BLIF and steps it."""
+    pyrtl = pytest.importorskip("pyrtl")
+    import numpy as np
+
+    from logicbots.sim import Interpreter
+
+    pyrtl.reset_working_block()
+    pyrtl.input_from_blif(write_blif(nl))
+    sim = pyrtl.FastSimulation()
+    names = blif_names(nl)
+    n_in, n_pi = len(nl.inputs), len(nl.inputs) + len(nl.rand_nets)
+    it = Interpreter(nl)
+    for bits in np.random.default_rng(len(nl.cells)).integers(0, 2, (8, n_pi)).tolist():
+        sim.step(dict(zip(names.inputs[:n_pi], bits)))
+        want = it.step(bits[:n_in], bits[n_in:])
+        assert tuple(sim.inspect(o) for o in names.outputs) == want
+    pyrtl.reset_working_block()

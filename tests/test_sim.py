@@ -148,6 +148,7 @@ def test_constant_only_netlist_has_one_row():
     tt = truth_table(b.build())
     assert tt.n_rows == 1
     assert tt.row(0) == ((), (1, 0))
+    assert tt.words.tolist() == [[1], [0]]  # bits past the last row are 0
 
 
 def test_write_table_formats():

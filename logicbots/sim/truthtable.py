@@ -64,7 +64,7 @@ class TruthTable:
     result_names: tuple[str, ...]
     result_kinds: tuple[str, ...]  # "output" or "next"
     result_nets: tuple[int, ...]  # the net computing the result
-    words: np.ndarray  # (n_results, n_words(n_rows)) little-endian uint64
+    words: np.ndarray  # (n_results, n_words(n_rows)) little-endian uint64; bits past n_rows are 0
 
     @property
     def n_sources(self) -> int:
@@ -146,6 +146,8 @@ def truth_table(netlist: Netlist) -> TruthTable:
                 src[j] = ALL_ONES if (chunk >> (j - chunk_bits)) & 1 else 0
         out = ev.combinational(src[:n_in], src[n_in : n_in + n_rand], src[n_in + n_rand :], result_nets)
         words[:, chunk * wc : (chunk + 1) * wc] = out
+    if k < 6:  # fewer rows than one word: clear the bits past the last row
+        words &= np.uint64((1 << (1 << k)) - 1)
     return TruthTable(
         netlist_name=netlist.name,
         source_names=tuple(netlist.net_names[n] for n, _ in sources),
