@@ -9,7 +9,9 @@ gets a NetlistError, never a RecursionError.
 
 from __future__ import annotations
 
-from ..errors import NetlistError, SourceLoc
+import math
+
+from ..errors import NetlistError, SourceLoc, did_you_mean
 from ..ir import ACTUATOR_KINDS, SENSOR_KINDS
 from . import ast
 from .lexer import Token, tokenize
@@ -30,7 +32,7 @@ OTHER_WORDS = ("random", "init", "by", "pins", "count", "reset", "limit", "wrap"
 RESERVED = frozenset((*STATEMENT_WORDS, *MOTOR_WORDS, *GATE_FUNCS, *OTHER_WORDS))
 #: Sensor direction words, in degrees (positive = left, counter-clockwise).
 DIRECTIONS = {"ahead": 0.0, "left": 90.0, "right": -90.0, "back": 180.0}
-SENSOR_KEYS = ("fov", "range", "noise")
+SENSOR_KEYS = ("fov", "range", "noise", "threshold")
 MAX_DEPTH = 100
 
 
@@ -94,7 +96,11 @@ class _Parser:
             sign = -1.0
         if self.tok.kind != "NUMBER":
             raise self.error(f"expected {what}, got {self.tok}")
-        return sign * float(self.next().text), loc
+        value = sign * float(self.tok.text)
+        if not math.isfinite(value):
+            raise self.error(f"number too large: {self.tok.text}")
+        self.next()
+        return value, loc
 
     def integer(self, what: str) -> tuple[int, SourceLoc]:
         t = self.tok
@@ -105,9 +111,8 @@ class _Parser:
 
     def clock(self, kind: str, name: str) -> tuple[str, SourceLoc]:
         if not self.at("@"):
-            raise self.error(
-                f"{kind} '{name}' has no clock: write '{kind} {name} @tick ...'"
-            )
+            noun, rest = ("register", "= ...") if kind == "reg" else ("counter", ": ...")
+            raise self.error(f"{noun} '{name}' has no clock: write '{kind} {name} @tick {rest}'")
         self.next()
         t = self.tok
         if t.kind != "NAME":
@@ -140,8 +145,6 @@ class _Parser:
             return self.bind_stmt()
         if word == "end":
             raise self.error("'end' without a 'behavior'")
-        from ..errors import did_you_mean
-
         known = [*handler_words(), *ACTUATOR_KINDS, "output"]
         raise self.error(f"unknown statement '{word}'{did_you_mean(word, known)}")
 
@@ -157,8 +160,6 @@ class _Parser:
         self.expect("=", "after the sensor name")
         kind_tok = self.tok
         if kind_tok.kind != "NAME" or kind_tok.text not in SENSOR_KINDS:
-            from ..errors import did_you_mean
-
             raise self.error(
                 f"unknown sensor kind {kind_tok}{did_you_mean(kind_tok.text, SENSOR_KINDS)}"
                 f"; kinds are {', '.join(SENSOR_KINDS)}"
@@ -178,9 +179,7 @@ class _Parser:
             else:
                 key = self.tok
                 if key.kind != "NAME" or key.text not in SENSOR_KEYS:
-                    from ..errors import did_you_mean
-
-                    raise self.error(
+                            raise self.error(
                         f"unknown sensor setting {key}{did_you_mean(key.text, SENSOR_KEYS)}"
                         f"; settings are {', '.join(SENSOR_KEYS)}"
                     )
@@ -199,9 +198,15 @@ class _Parser:
                     if value <= 0:
                         raise NetlistError("range must be positive (robot diameters)", vloc)
                     rng = value
-                else:
+                elif key.text == "noise":
                     if value < 0:
                         raise NetlistError("noise must not be negative", vloc)
+                    options.append((key.text, value))
+                else:
+                    if kind_tok.text != "switch":
+                        raise NetlistError(
+                            "'threshold' (the backward-speed threshold of a progress "
+                            "switch) is a switch setting", key.loc)
                     options.append((key.text, value))
             first = False
         self.next()
@@ -216,9 +221,7 @@ class _Parser:
         t = self.tok
         if t.kind == "NAME":
             if t.text not in DIRECTIONS:
-                from ..errors import did_you_mean
-
-                raise self.error(
+                    raise self.error(
                     f"unknown direction {t}{did_you_mean(t.text, DIRECTIONS)}; use "
                     "ahead, back, left [deg], right [deg] or degrees (positive = left)"
                 )
@@ -498,8 +501,6 @@ class _Parser:
         f = self.next()
         self.next()  # (
         if f.text not in GATE_FUNCS and f.text != "random":
-            from ..errors import did_you_mean
-
             raise NetlistError(
                 f"unknown function '{f.text}'{did_you_mean(f.text, [*GATE_FUNCS, 'random'])}",
                 f.loc,
@@ -533,7 +534,6 @@ class _Parser:
         return ast.Call(f.text, tuple(args), (), f.loc)
 
     def threshold(self) -> ast.Threshold:
-        t = self.tok
         if self.at("("):
             self.next()
             self.enter()
@@ -542,7 +542,7 @@ class _Parser:
             self.expect(")", "to close the threshold")
             return inner
         value, loc = self.number("a threshold (a number, or '(cond ? t1 : t2)')")
-        return ast.ThrNum(value, loc if t else loc)
+        return ast.ThrNum(value, loc)
 
     def threshold_choice(self) -> ast.Threshold:
         if self.tok.kind == "NUMBER" or self.at("-"):
