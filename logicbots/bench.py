@@ -226,7 +226,7 @@ def evaluator_section(quick: bool) -> dict:
         f"numpy bitwise_and(a, b, out=c) on 1,000,000 lanes (15,625 words): {_fmt(raw)} lane-ops/s; "
         f"compiled evaluator on '{big['logic']}' is {slowdown:.2f}x slower than that"
     )
-    notes += [f"target {k}: {v['value']:.3g} -> {'met' if v['met'] else 'MISSED'}" for k, v in targets.items()]
+    notes += [f"target {k}: {_fmt(v['value'])} -> {'met' if v['met'] else 'MISSED'}" for k, v in targets.items()]
     notes.append("gate-evals = gate cells x lanes per step; 'with bool I/O' includes packing inputs and unpacking outputs")
     return {
         "title": "Netlist evaluation (gate evaluations per second)",

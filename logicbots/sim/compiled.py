@@ -24,7 +24,7 @@ API (bool arrays are ``(signals, N)``)::
     ev = Evaluator(netlist, lanes=N, probes=(net, ...))
     ev.reset()                              # registers to their init values
     out = ev.step(inputs, rand)             # -> StepResult(outputs, probes)
-    ev.state                                # (n_dff, N) present state
+    ev.state                                # (n_dff, N) present state (settable)
     ev.step_packed(in_words, rand_words)    # same on packed words -> out words
     ev.combinational(in_w, rand_w, state_w, nets)   # no latch: for truth tables
 
@@ -260,10 +260,6 @@ class Evaluator:
         buf[self._dff_rows] = state
         self._comb()
         return buf[np.array([self.program.row_of[n] for n in nets], dtype=np.intp)]
-
-    def run_comb(self) -> None:
-        """Evaluate the logic on the buffer as it is (the bench's inner loop)."""
-        self._comb()
 
     def _latch(self) -> None:
         if self.n_dff:
