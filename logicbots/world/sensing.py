@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -81,19 +81,22 @@ class GroundTruth:
     contacts: ContactSet
 
 
-@dataclass(frozen=True)
 class Ambient:
-    """Uniform level plus a smooth random field: a sum of plane waves from the seed.
+    """Uniform level plus a smooth random field drawn from the seed.
 
-    With photocell thresholds set at the ambient level, the field's ups and
-    downs switch the cells at random as a robot drives — the hardware robots'
-    "find" behaviour (paper §5).
+    The field is a sum of plane waves (random directions, wavelengths around
+    ``scale``, random phases) sampled on a lattice of spacing ``scale / 8``
+    and interpolated bilinearly, so reading it costs the same for any number
+    of waves.  With photocell thresholds set at the ambient level its ups and
+    downs switch the cells as a robot drives — the hardware robots' "find"
+    behaviour (paper §5).
     """
 
-    level: float
-    variation: float
-    waves: np.ndarray  # (K, 2) wave vectors, radians per diameter
-    phases: np.ndarray  # (K,)
+    def __init__(self, level: float, variation: float, lattice: np.ndarray, spacing: float) -> None:
+        self.level = level
+        self.variation = variation
+        self.lattice = lattice
+        self.spacing = spacing
 
     @classmethod
     def from_rng(cls, cfg: AmbientConfig, arena_size: float, rng: np.random.Generator) -> "Ambient":
@@ -101,16 +104,29 @@ class Ambient:
         wavelength = cfg.scale * rng.uniform(0.75, 1.5, AMBIENT_WAVES)
         phases = rng.uniform(0.0, 2 * math.pi, AMBIENT_WAVES)
         k = 2 * math.pi / wavelength
-        waves = np.stack([k * np.cos(angle), k * np.sin(angle)], axis=1)
-        return cls(cfg.level, cfg.variation, waves, phases)
+        spacing = max(cfg.scale / 8, arena_size / 2048)
+        n = int(math.ceil(arena_size / spacing)) + 2
+        axis = np.arange(n) * spacing
+        lattice = np.zeros((n, n))
+        for kx, ky, ph in zip(k * np.cos(angle), k * np.sin(angle), phases):
+            lattice += np.cos(np.add.outer(kx * axis, ky * axis) + ph)
+        lattice *= math.sqrt(2.0 / AMBIENT_WAVES)
+        return cls(cfg.level, cfg.variation, lattice, spacing)
 
     def at(self, xy: np.ndarray) -> np.ndarray:
-        """Ambient light at points ``xy`` (..., 2); unit-variance field times ``variation``."""
+        """Ambient light at points ``xy`` (..., 2): ``level + variation * field``."""
         xy = np.asarray(xy, dtype=np.float64)
         if self.variation == 0:
             return np.full(xy.shape[:-1], self.level)
-        field = np.cos(xy @ self.waves.T + self.phases).sum(axis=-1)
-        return self.level + self.variation * math.sqrt(2.0 / len(self.phases)) * field
+        n = self.lattice.shape[0]
+        g = np.clip(xy / self.spacing, 0.0, n - 1.000001)
+        i = g.astype(np.int64)
+        f = g - i
+        ix, iy, fx, fy = i[..., 0], i[..., 1], f[..., 0], f[..., 1]
+        lat = self.lattice
+        low = lat[ix, iy] * (1 - fx) + lat[ix + 1, iy] * fx
+        high = lat[ix, iy + 1] * (1 - fx) + lat[ix + 1, iy + 1] * fx
+        return self.level + self.variation * (low * (1 - fy) + high * fy)
 
 
 def resolve_specs(specs: Sequence[SensorSpec], scenario: Scenario) -> tuple[SensorSpec, ...]:
@@ -143,124 +159,124 @@ def wrap(a: np.ndarray) -> np.ndarray:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
-def in_cone(bearing: np.ndarray, axis: np.ndarray, half: float) -> np.ndarray:
-    return np.abs(wrap(bearing - axis)) <= half
+def cone_of(spec: SensorSpec) -> tuple[float, float]:
+    """(axis offset from the heading, half-width), radians."""
+    return math.radians(spec.direction), math.radians(min(spec.fov, 360.0)) / 2
 
 
-def disc_in_cone(dist: np.ndarray, bearing: np.ndarray, axis: np.ndarray, half: float, r: float = RADIUS) -> np.ndarray:
-    """Distance from the apex to the nearest point of a disc inside the cone (inf if none).
-
-    The disc's centre is ``dist`` away at world angle ``bearing``.  If the
-    centre direction is in the cone the answer is ``dist - r``; otherwise the
-    nearer edge ray (``beta`` off the centre direction) may cut the disc.
-    """
-    if half >= math.pi:
-        return dist - r
-    off = np.abs(wrap(bearing - axis))
-    beta = off - half
-    sb = dist * np.sin(beta)
-    cut = (beta > 0) & (beta < math.pi / 2) & (np.abs(sb) <= r)
-    along = dist * np.cos(beta) - np.sqrt(np.maximum(r * r - sb * sb, 0.0))
-    return np.where(beta <= 0, dist - r, np.where(cut, along, np.inf))
-
-
-def ray_box(o: np.ndarray, u: np.ndarray, half: float) -> np.ndarray:
-    """First hit of rays (origin ``o``, unit ``u``, box frame) on the square [-half, half]²."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t1 = (-half - o) / u
-        t2 = (half - o) / u
-    near = np.nanmax(np.minimum(t1, t2), axis=-1)
-    far = np.nanmin(np.maximum(t1, t2), axis=-1)
-    hit = (near <= far) & (far >= 0)
-    return np.where(hit, np.maximum(near, 0.0), np.inf)
-
-
-def box_in_cone(
-    p: np.ndarray, axis: np.ndarray, half: float, centre: np.ndarray, angle: float, size: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Distance from apexes ``p`` (M, 2) to the box's nearest point inside each cone, and that point."""
-    ca, sa = math.cos(angle), math.sin(angle)
-    d = p - centre
-    o = np.stack([ca * d[:, 0] + sa * d[:, 1], -sa * d[:, 0] + ca * d[:, 1]], axis=1)
-    h = size / 2
-    nearest = np.clip(o, -h, h)
-    v = nearest - o
-    dist = np.hypot(v[:, 0], v[:, 1])
-    bearing = np.arctan2(v[:, 1], v[:, 0]) + angle
-    seen = (dist == 0) | (in_cone(bearing, axis, half) if half < math.pi else True)
-    t = np.where(seen, dist, np.inf)
-    point = p + np.stack([ca * v[:, 0] - sa * v[:, 1], sa * v[:, 0] + ca * v[:, 1]], axis=1)
-    if half < math.pi:
-        for edge in (axis - half, axis + half):
-            local = edge - angle
-            u = np.stack([np.cos(local), np.sin(local)], axis=1)
-            te = ray_box(o, u, h)
-            closer = (~seen) & (te < t)
-            t = np.where(closer, te, t)
-            hitp = p + te[:, None] * np.stack([np.cos(edge), np.sin(edge)], axis=1)
-            point = np.where(closer[:, None], hitp, point)
-    return t, point
-
-
-#: The walls' inner faces: outward normal angle and a function of (x, y, size) → distance.
-WALL_NORMALS = (math.pi, 0.0, -math.pi / 2, math.pi / 2)
-
-
-def walls_in_cone(p: np.ndarray, axis: np.ndarray, half: float, size: float) -> np.ndarray:
-    """Distance from apexes ``p`` to the nearest wall point inside each cone."""
-    dists = (p[:, 0], size - p[:, 0], p[:, 1], size - p[:, 1])
-    best = np.full(len(p), np.inf)
-    for normal, d in zip(WALL_NORMALS, dists):
-        if half >= math.pi:
-            best = np.minimum(best, d)
-            continue
-        t = np.where(in_cone(np.full_like(axis, normal), axis, half), d, np.inf)
-        for edge in (axis - half, axis + half):
-            c = np.cos(edge - normal)
-            with np.errstate(divide="ignore"):
-                t = np.minimum(t, np.where(c > 1e-12, d / c, np.inf))
-        best = np.minimum(best, t)
-    return best
-
-
-def proximity(t: np.ndarray, rng: float) -> np.ndarray:
+def proximity(t: np.ndarray, rng: np.ndarray | float) -> np.ndarray:
     """``1 - gap/range`` for gap = t - radius within range, else 0."""
     gap = np.maximum(t - RADIUS, 0.0)
     return np.where(gap <= rng, 1.0 - gap / rng, 0.0)
 
 
+def discs_in_cones(dist: np.ndarray, bearing: np.ndarray, axis: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Apex-to-nearest-point distance of discs (radius 0.5) inside cones; inf if unseen.
+
+    A disc's nearest point lies along its centre direction: if that is in
+    the cone the answer is ``dist - r``; otherwise only the nearer edge ray
+    (``beta`` beyond the edge) can cut it, at ``dist cos(beta) - sqrt(r² - (dist sin(beta))²)``.
+    Arrays broadcast; a full cone (half >= pi) always sees the centre.
+    """
+    beta = np.abs(wrap(bearing - axis)) - half
+    sb = dist * np.sin(beta)
+    cut = (beta < math.pi / 2) & (np.abs(sb) <= RADIUS)
+    along = dist * np.cos(beta) - np.sqrt(np.maximum(RADIUS * RADIUS - sb * sb, 0.0))
+    return np.where(beta <= 0, dist - RADIUS, np.where(cut, along, np.inf))
+
+
+def ray_box(o: np.ndarray, u: np.ndarray, half: float) -> np.ndarray:
+    """First hit (slab method) of rays from ``o`` along unit ``u`` (box frame, (..., 2)) on [-half, half]²."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (-half - o) / u
+        t2 = (half - o) / u
+    near = np.fmax(np.fmin(t1[..., 0], t2[..., 0]), np.fmin(t1[..., 1], t2[..., 1]))
+    far = np.fmin(np.fmax(t1[..., 0], t2[..., 0]), np.fmax(t1[..., 1], t2[..., 1]))
+    return np.where((near <= far) & (far >= 0), np.maximum(near, 0.0), np.inf)
+
+
+def box_in_cones(
+    p: np.ndarray, axis: np.ndarray, half: np.ndarray, centre: np.ndarray, angle: float, size: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Distance from apexes ``p`` (C, 2) to the box's nearest point in cones ``axis`` (B, C), and that point.
+
+    The nearest point overall (clamp in the box frame) if it is in the cone,
+    else the nearer first hit of the two edge rays.
+    """
+    ca, sa = math.cos(angle), math.sin(angle)
+    d = p - centre
+    o = np.stack([ca * d[:, 0] + sa * d[:, 1], -sa * d[:, 0] + ca * d[:, 1]], axis=1)
+    h = size / 2
+    v = np.clip(o, -h, h) - o
+    dist = np.hypot(v[:, 0], v[:, 1])
+    bearing = np.arctan2(v[:, 1], v[:, 0]) + angle
+    seen = (dist == 0) | (np.abs(wrap(bearing - axis)) <= half)
+    t = np.where(seen, dist, np.inf)
+    point = np.broadcast_to(p + np.stack([ca * v[:, 0] - sa * v[:, 1], sa * v[:, 0] + ca * v[:, 1]], axis=1), axis.shape + (2,))
+    for edge in (axis - half, axis + half):
+        ce, se = np.cos(edge), np.sin(edge)
+        u = np.stack([ca * ce + sa * se, -sa * ce + ca * se], axis=-1)
+        te = ray_box(o, u, h)
+        closer = te < t
+        t = np.where(closer, te, t)
+        hit = p + np.where(closer, te, 0.0)[..., None] * np.stack([ce, se], axis=-1)
+        point = np.where(closer[..., None], hit, point)
+    return t, point
+
+
+#: Outward normal angles of the walls' inner faces x = 0, x = size, y = 0, y = size.
+WALL_NORMALS = np.array([math.pi, 0.0, -math.pi / 2, math.pi / 2])
+
+
+def walls_in_cones(p: np.ndarray, axis: np.ndarray, half: np.ndarray, size: float) -> np.ndarray:
+    """Distance from apexes ``p`` (C, 2) to the nearest wall point inside cones ``axis`` (B, C)."""
+    d = np.stack([p[:, 0], size - p[:, 0], p[:, 1], size - p[:, 1]])[:, None, :]  # (4, 1, C)
+    normal = WALL_NORMALS[:, None, None]
+    t = np.where(np.abs(wrap(normal - axis)) <= half, d, np.inf)
+    for edge in (axis - half, axis + half):
+        c = np.cos(edge - normal)
+        with np.errstate(divide="ignore"):
+            t = np.minimum(t, np.where(c > 1e-12, d / c, np.inf))
+    return t.min(axis=0)
+
+
 class Grid:
-    """Uniform-grid spatial hash over robot centres: pair candidates in O(N)."""
+    """Uniform-grid spatial hash over robot centres (counting sort into cells).
 
-    _OFF = 1 << 20
+    ``near`` returns candidate pairs sorted by query, so per-robot minima are
+    one ``reduceat``.
+    """
 
-    def __init__(self, positions: np.ndarray, cell: float) -> None:
-        self.cell = cell
+    def __init__(self, positions: np.ndarray, cell: float, extent: float) -> None:
         self.positions = positions
-        ij = np.floor(positions / cell).astype(np.int64)
-        keys = self._key(ij)
-        self.order = np.argsort(keys, kind="stable")
-        self.keys = keys[self.order]
+        self.cell = max(cell, extent / 1024)
+        self.n = int(extent // self.cell) + 1
+        cid = self._cell(positions)
+        self.order = np.argsort(cid, kind="stable")
+        counts = np.bincount(cid, minlength=self.n * self.n)
+        self.counts = counts
+        self.starts = np.cumsum(counts) - counts
 
-    def _key(self, ij: np.ndarray) -> np.ndarray:
-        return (ij[:, 0] + self._OFF) * (2 * self._OFF) + (ij[:, 1] + self._OFF)
+    def _ij(self, points: np.ndarray) -> np.ndarray:
+        return np.clip((points / self.cell).astype(np.int64), 0, self.n - 1)
+
+    def _cell(self, points: np.ndarray) -> np.ndarray:
+        ij = self._ij(points)
+        return ij[:, 0] * self.n + ij[:, 1]
 
     def near(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Pairs (query index, robot index) with centre distance <= radius."""
+        """Pairs (query index, robot index) with centre distance <= radius, sorted by query."""
         reach = int(math.ceil(radius / self.cell))
-        qij = np.floor(points / self.cell).astype(np.int64)
-        los, cnts = [], []
-        for dx in range(-reach, reach + 1):
-            for dy in range(-reach, reach + 1):
-                k = self._key(qij + (dx, dy))
-                lo = np.searchsorted(self.keys, k, "left")
-                los.append(lo)
-                cnts.append(np.searchsorted(self.keys, k, "right") - lo)
-        lo = np.concatenate(los)
-        cnt = np.concatenate(cnts)
-        q = np.tile(np.arange(len(points)), len(los))
+        span = np.arange(-reach, reach + 1)
+        ij = self._ij(points)
+        cx = ij[:, 0, None, None] + span[None, :, None]
+        cy = ij[:, 1, None, None] + span[None, None, :]
+        inside = (cx >= 0) & (cx < self.n) & (cy >= 0) & (cy < self.n)
+        cid = (np.clip(cx, 0, self.n - 1) * self.n + np.clip(cy, 0, self.n - 1)).reshape(len(points), -1)
+        cnt = np.where(inside.reshape(len(points), -1), self.counts[cid], 0).ravel()
+        lo = self.starts[cid].ravel()
         total = int(cnt.sum())
-        qi = np.repeat(q, cnt)
+        qi = np.repeat(np.arange(len(points)), cnt.reshape(len(points), -1).sum(axis=1))
         slot = np.repeat(lo - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)
         j = self.order[slot]
         d = self.positions[j] - points[qi]
@@ -270,113 +286,219 @@ class Grid:
 
 # ---------------------------------------------------------------- sensing
 
-
-def cone_of(spec: SensorSpec) -> tuple[float, float]:
-    """(axis offset from the heading, half-width), radians."""
-    return math.radians(spec.direction), math.radians(min(spec.fov, 360.0)) / 2
+#: Below this many robots, all pairs are cheaper than a grid.
+ALL_PAIRS_BELOW = 48
 
 
-def sense_fast(specs: Sequence[SensorSpec], truth: GroundTruth, ambient: Ambient, idx: np.ndarray) -> np.ndarray:
+@dataclass(frozen=True)
+class Plan:
+    """A sensor list digested into index arrays once, reused every tick."""
+
+    specs: tuple[SensorSpec, ...]
+    off: np.ndarray
+    half: np.ndarray
+    range: np.ndarray
+    robot_rows: np.ndarray  # kinds that see robots
+    acoustic: np.ndarray  # bool per robot row
+    obstacle_rows: np.ndarray  # kinds that also see box and walls
+    light_rows: np.ndarray
+    switch_rows: np.ndarray
+    switch_back: np.ndarray  # bool per switch row
+    switch_threshold: np.ndarray
+    motion_rows: np.ndarray
+
+    @classmethod
+    def of(cls, specs: Sequence[SensorSpec]) -> "Plan":
+        specs = tuple(specs)
+        cones = [cone_of(s) for s in specs]
+        kinds = [s.kind for s in specs]
+
+        def rows(pred: Callable[[str], bool]) -> np.ndarray:
+            return np.array([k for k, kind in enumerate(kinds) if pred(kind)], dtype=np.int64)
+
+        robot_rows = rows(lambda k: k in ROBOT_KINDS)
+        switch_rows = rows(lambda k: k == "switch")
+        return cls(
+            specs=specs,
+            off=np.array([c[0] for c in cones]),
+            half=np.array([c[1] for c in cones]),
+            range=np.array([s.range for s in specs], dtype=np.float64),
+            robot_rows=robot_rows,
+            acoustic=np.array([kinds[k] == "acoustic" for k in robot_rows], dtype=bool),
+            obstacle_rows=rows(lambda k: k in OBSTACLE_KINDS),
+            light_rows=rows(lambda k: k == "light"),
+            switch_rows=switch_rows,
+            switch_back=np.array([math.cos(math.radians(specs[k].direction)) < 0 for k in switch_rows], dtype=bool),
+            switch_threshold=np.array(
+                [float(dict(specs[k].options).get("threshold", BACK_THRESHOLD)) for k in switch_rows]
+            ),
+            motion_rows=rows(lambda k: k == "motion"),
+        )
+
+
+def _pairs(truth: GroundTruth, p: np.ndarray, idx: np.ndarray, reach: float, grid: "Grid | None"):
+    """Other robots near each query robot: (query index, robot index, dx, dy), sorted by query."""
+    n = len(truth.positions)
+    if grid is None:
+        qi = np.repeat(np.arange(len(idx)), n)
+        j = np.tile(np.arange(n), len(idx))
+    else:
+        qi, j = grid.near(p, reach)
+    other = j != idx[qi]
+    qi, j = qi[other], j[other]
+    d = truth.positions[j] - p[qi]
+    return qi, j, d
+
+
+def _segments(qi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start offsets of each run of equal (sorted) query indices, and those queries."""
+    starts = np.flatnonzero(np.concatenate(([True], qi[1:] != qi[:-1])))
+    return starts, qi[starts]
+
+
+def sense_fast(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) -> np.ndarray:
     """Readings (len(specs), len(idx)) for robots ``idx``; see the module docstring."""
     n_q = len(idx)
-    out = np.zeros((len(specs), n_q))
+    out = np.zeros((len(plan.specs), n_q))
     if n_q == 0:
         return out
+    n_all = len(truth.positions)
     p = truth.positions[idx]
     heading = truth.headings[idx]
-    n_all = len(truth.positions)
-
-    pairs = None
-    robot_specs = [k for k, s in enumerate(specs) if s.kind in ROBOT_KINDS]
+    axis = heading[None, :] + plan.off[:, None]
+    half = plan.half[:, None]
     grid = None
-    if n_all > 1 and (robot_specs or any(s.kind == "light" for s in specs)):
-        reach = max([specs[k].range for k in robot_specs] + [1.0]) + 2 * RADIUS
-        grid = Grid(truth.positions, max(reach, 2.0))
-        if robot_specs:
-            qi, j = grid.near(p, reach)
-            mine = j != idx[qi]
-            qi, j = qi[mine], j[mine]
-            d = truth.positions[j] - p[qi]
-            pairs = (qi, np.hypot(d[:, 0], d[:, 1]), np.arctan2(d[:, 1], d[:, 0]))
+    if n_all >= ALL_PAIRS_BELOW and (len(plan.robot_rows) or len(plan.light_rows)):
+        reach = float(plan.range[plan.robot_rows].max()) + 2 * RADIUS if len(plan.robot_rows) else 2.0
+        grid = Grid(truth.positions, reach, truth.arena_size)
 
-    for k, spec in enumerate(specs):
-        off, half = cone_of(spec)
-        axis = heading + off
-        kind = spec.kind
-        if kind in ROBOT_KINDS:
-            t = np.full(n_q, np.inf)
-            if pairs is not None:
-                qi, dist, bearing = pairs
-                tp = disc_in_cone(dist, bearing, axis[qi], half)
-                if kind == "acoustic":
-                    out[k] = np.bincount(qi, weights=proximity(tp, spec.range), minlength=n_q)
-                    continue
-                np.minimum.at(t, qi, tp)
-            if kind in OBSTACLE_KINDS:
-                tb, _ = box_in_cone(p, axis, half, truth.box_position, truth.box_angle, truth.box_size)
-                t = np.minimum(t, np.minimum(tb, walls_in_cone(p, axis, half, truth.arena_size)))
-            out[k] = proximity(t, spec.range)
-        elif kind == "light":
-            out[k] = _light(spec, p, axis, half, idx, truth, ambient, grid)
-        elif kind == "switch":
-            out[k] = _switch(spec, idx, heading, off, half, truth)
-        elif kind == "motion":
-            v = truth.velocities[idx]
-            out[k] = (v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)) * truth.dt
+    # Robots seen by infrared, sonar, robot and acoustic sensors.
+    t = {}
+    rows = plan.robot_rows
+    if len(rows):
+        nearest = np.full((len(rows), n_q), np.inf)
+        if n_all > 1:
+            reach = float(plan.range[rows].max()) + 2 * RADIUS
+            qi, _, d = _pairs(truth, p, idx, reach, grid)
+            if len(qi):
+                dist = np.hypot(d[:, 0], d[:, 1])
+                bearing = np.arctan2(d[:, 1], d[:, 0])
+                tp = discs_in_cones(dist, bearing, axis[rows][:, qi], half[rows])
+                starts, who = _segments(qi)
+                if plan.acoustic.any():
+                    loud = np.add.reduceat(proximity(tp, plan.range[rows][:, None]), starts, axis=1)
+                    out[rows[plan.acoustic][:, None], who] = loud[plan.acoustic]
+                nearest[:, who] = np.minimum.reduceat(tp, starts, axis=1)
+        for k, row in enumerate(rows):
+            t[int(row)] = nearest[k]
+
+    # The box, for obstacle and light sensors: only robots close enough look.
+    box_rows = np.concatenate([plan.obstacle_rows, plan.light_rows])
+    box_t = box_point = None
+    if len(box_rows):
+        bc = truth.box_position
+        far = truth.box_size * math.sqrt(0.5) + float(plan.range[box_rows].max()) + RADIUS
+        dc = p - bc
+        near_box = np.flatnonzero(dc[:, 0] * dc[:, 0] + dc[:, 1] * dc[:, 1] <= far * far)
+        if len(near_box):
+            box_t, box_point = box_in_cones(
+                p[near_box], axis[box_rows][:, near_box], half[box_rows], bc, truth.box_angle, truth.box_size
+            )
+
+    # Walls, for obstacle sensors.
+    obst = plan.obstacle_rows
+    if len(obst):
+        size = truth.arena_size
+        reach = float(plan.range[obst].max()) + RADIUS
+        edge = np.minimum(np.minimum(p[:, 0], size - p[:, 0]), np.minimum(p[:, 1], size - p[:, 1]))
+        near_wall = np.flatnonzero(edge <= reach)
+        if box_t is not None:
+            for k, row in enumerate(obst):
+                t[int(row)][near_box] = np.minimum(t[int(row)][near_box], box_t[k])
+        if len(near_wall):
+            tw = walls_in_cones(p[near_wall], axis[obst][:, near_wall], half[obst], size)
+            for k, row in enumerate(obst):
+                t[int(row)][near_wall] = np.minimum(t[int(row)][near_wall], tw[k])
+    for k, row in enumerate(rows):
+        if not plan.acoustic[k]:
+            out[row] = proximity(t[int(row)], plan.range[row])
+
+    if len(plan.light_rows):
+        _light(plan, out, p, axis, idx, truth, ambient, grid, box_t, box_point, near_box if box_t is not None else None)
+    if len(plan.switch_rows):
+        _switch(plan, out, idx, heading, truth)
+    if len(plan.motion_rows):
+        v = truth.velocities[idx]
+        out[plan.motion_rows] = (v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)) * truth.dt
     return out
 
 
 def _light(
-    spec: SensorSpec,
+    plan: Plan,
+    out: np.ndarray,
     p: np.ndarray,
     axis: np.ndarray,
-    half: float,
     idx: np.ndarray,
     truth: GroundTruth,
     ambient: Ambient,
     grid: Grid | None,
-) -> np.ndarray:
-    mount = p + RADIUS * np.stack([np.cos(axis), np.sin(axis)], axis=1)
-    value = ambient.at(mount)
-    t, point = box_in_cone(p, axis, half, truth.box_position, truth.box_angle, truth.box_size)
-    lit = np.flatnonzero(t - RADIUS <= spec.range)
-    if len(lit) == 0:
-        return value
-    a, b = p[lit], point[lit]
-    if grid is not None:
+    box_t: np.ndarray | None,
+    box_point: np.ndarray | None,
+    near_box: np.ndarray | None,
+) -> None:
+    rows = plan.light_rows
+    la = axis[rows]
+    mount = p[None, :, :] + RADIUS * np.stack([np.cos(la), np.sin(la)], axis=-1)
+    out[rows] = ambient.at(mount)
+    if box_t is None:
+        return
+    n_obst = len(plan.obstacle_rows)
+    tl, pl = box_t[n_obst:], box_point[n_obst:]
+    rng = plan.range[rows][:, None]
+    r_lit, c_lit = np.nonzero(tl - RADIUS <= rng)
+    if len(r_lit) == 0:
+        return
+    who = near_box[c_lit]  # query index of each lit reading
+    a, b = p[who], pl[r_lit, c_lit]
+    shaded = np.zeros(len(who), dtype=bool)
+    if len(truth.positions) > 1:
         seg = b - a
         length2 = np.maximum((seg * seg).sum(axis=1), 1e-300)
-        mid = (a + b) / 2
-        reach = float(np.sqrt(length2.max())) / 2 + RADIUS
-        qi, j = grid.near(mid, reach)
-        other = j != idx[lit[qi]]
+        if grid is None:
+            qi = np.repeat(np.arange(len(who)), len(truth.positions))
+            j = np.tile(np.arange(len(truth.positions)), len(who))
+        else:
+            qi, j = grid.near((a + b) / 2, float(np.sqrt(length2.max())) / 2 + RADIUS)
+        other = j != idx[who[qi]]
         qi, j = qi[other], j[other]
         c = truth.positions[j] - a[qi]
         s = np.clip((c * seg[qi]).sum(axis=1) / length2[qi], 0.0, 1.0)
         miss = c - s[:, None] * seg[qi]
         blocks = (miss * miss).sum(axis=1) < RADIUS * RADIUS
-        shaded = np.bincount(qi[blocks], minlength=len(lit)) > 0
-        lit = lit[~shaded]
-    value[lit] += truth.box_light * proximity(t[lit], spec.range)
-    return value
+        shaded = np.bincount(qi[blocks], minlength=len(who)) > 0
+    keep = ~shaded
+    r_lit, c_lit, who = r_lit[keep], c_lit[keep], who[keep]
+    out[rows[r_lit], who] += truth.box_light * proximity(tl[r_lit, c_lit], rng[r_lit, 0])
 
 
-def _switch(
-    spec: SensorSpec, idx: np.ndarray, heading: np.ndarray, off: float, half: float, truth: GroundTruth
-) -> np.ndarray:
-    n_all = len(truth.positions)
-    where = np.full(n_all, -1, dtype=np.int64)
-    where[idx] = np.arange(len(idx))
+def _switch(plan: Plan, out: np.ndarray, idx: np.ndarray, heading: np.ndarray, truth: GroundTruth) -> None:
+    rows = plan.switch_rows
+    n_q = len(idx)
     c = truth.contacts
-    slot = where[c.robot] if len(c.robot) else np.zeros(0, np.int64)
-    mine = slot >= 0
-    slot, angle = slot[mine], c.angle[mine]
-    hit = in_cone(angle, heading[slot] + off, half) if half < math.pi else np.ones(len(slot), bool)
-    out = (np.bincount(slot[hit], minlength=len(idx)) > 0).astype(np.float64)
-    if math.cos(math.radians(spec.direction)) < 0:
+    if len(c.robot):
+        where = np.full(len(truth.positions), -1, dtype=np.int64)
+        where[idx] = np.arange(n_q)
+        slot = where[c.robot]
+        mine = slot >= 0
+        slot, angle = slot[mine], c.angle[mine]
+        axis = heading[slot][None, :] + plan.off[rows][:, None]
+        hit = np.abs(wrap(angle[None, :] - axis)) <= plan.half[rows][:, None]
+        r, k = np.nonzero(hit)
+        flat = np.bincount(r * n_q + slot[k], minlength=len(rows) * n_q)
+        out[rows] = (flat.reshape(len(rows), n_q) > 0).astype(np.float64)
+    if plan.switch_back.any():
         v = truth.velocities[idx]
         forward = (v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)) * truth.dt
-        threshold = float(dict(spec.options).get("threshold", BACK_THRESHOLD))
-        pushed = forward < np.minimum(0.0, truth.command[idx]) - threshold
-        out = np.maximum(out, pushed.astype(np.float64))
-    return out
+        for k in np.flatnonzero(plan.switch_back):
+            pushed = forward < np.minimum(0.0, truth.command[idx]) - plan.switch_threshold[k]
+            out[rows[k]] = np.maximum(out[rows[k]], pushed)

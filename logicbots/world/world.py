@@ -33,7 +33,7 @@ import pymunk.batch as pb
 from ..errors import ScenarioError
 from ..ir import SensorSpec
 from .scenario import Scenario
-from .sensing import Ambient, ContactSet, GroundTruth, resolve_specs, sense_fast
+from .sensing import Ambient, ContactSet, GroundTruth, Plan, resolve_specs, sense_fast
 from . import reference
 
 #: Collision categories.
@@ -63,6 +63,16 @@ class Snapshot:
     arena_size: float
     light: float
     finished: bool
+
+
+def plan_noise(plan: Plan, default: float) -> list[tuple[int, float]]:
+    """(row, sigma) for every sensor that gets Gaussian noise."""
+    out = []
+    for k, spec in enumerate(plan.specs):
+        sigma = float(dict(spec.options).get("noise", default))
+        if sigma > 0:
+            out.append((k, sigma))
+    return out
 
 
 class World:
@@ -111,6 +121,8 @@ class World:
         self.command = np.zeros(n)  # commanded forward speed, d/tick (for the back switch)
         self._pairs_prev = np.zeros(0, dtype=np.int64)
         self.contacts = ContactSet.empty()
+        self._all = np.arange(n)
+        self._plans: dict[int, tuple[object, Plan]] = {}
         self._read_state()
         self.box_start = self.box_position.copy()
         self.box_path: list[tuple[float, float]] = [tuple(self.box_position)]
@@ -352,17 +364,23 @@ class World:
         Noise (Gaussian, sigma from the spec's ``noise`` option, a scenario
         override, or the scenario's ``noise``) is drawn from the world's rng.
         """
-        idx = np.arange(self.n_robots) if robots is None else np.asarray(robots, dtype=np.int64)
-        specs = self.resolve_specs(specs)
+        idx = self._all if robots is None else np.asarray(robots, dtype=np.int64)
+        plan = self._plan(specs)
         if self.sensing == "fast":
-            out = sense_fast(specs, self.truth(), self.ambient, idx)
+            out = sense_fast(plan, self.truth(), self.ambient, idx)
         else:
-            out = reference.sense(self, specs, idx)
-        for k, spec in enumerate(specs):
-            sigma = float(dict(spec.options).get("noise", self.scenario.noise))
-            if sigma > 0:
-                out[k] += self.rng.normal(0.0, sigma, size=len(idx))
+            out = reference.sense(self, plan.specs, idx)
+        for k, sigma in plan_noise(plan, self.scenario.noise):
+            out[k] += self.rng.normal(0.0, sigma, size=len(idx))
         return out
+
+    def _plan(self, specs: "list[SensorSpec] | tuple[SensorSpec, ...]") -> Plan:
+        """The digested sensor list, cached by identity (the tick loop passes the same list)."""
+        hit = self._plans.get(id(specs))
+        if hit is None or hit[0] is not specs:
+            hit = (specs, Plan.of(self.resolve_specs(specs)))
+            self._plans[id(specs)] = hit
+        return hit[1]
 
     def drive(self, left: np.ndarray, right: np.ndarray) -> None:
         """Set wheel target speeds (diameters per tick) for every robot.
