@@ -79,6 +79,7 @@ class _Elaborator:
         self.sensors: dict[str, ast.Sensor] = {}
         self.sensor_used: set[str] = set()
         self.taken: dict[str, SourceLoc] = {}
+        self.adopted: dict[str, Def] = {}
         self.b: NetlistBuilder
 
     # ------------------------------------------------------------------ driver
@@ -145,6 +146,7 @@ class _Elaborator:
 
     def declare(self, stmts: tuple[ast.Statement, ...]) -> None:
         ports: list[tuple[Def, ast.Port]] = []
+        binds: list[ast.Bind] = []
         for s in stmts:
             if isinstance(s, ast.Sensor):
                 first = self.sensors.get(s.name)
@@ -168,7 +170,7 @@ class _Elaborator:
             elif isinstance(s, ast.Inhibit):
                 self.define(Def(s.name, "inhibit", s, s.loc))
             elif isinstance(s, ast.Bind):
-                self.define(Def(s.name, "bind", s, s.loc))
+                binds.append(s)
             elif isinstance(s, ast.Aln):
                 self.define(Def(s.name, "aln", s, s.loc))
         for g, p in ports:
@@ -178,6 +180,12 @@ class _Elaborator:
                 g.ports[p.name] = existing  # lowered form: the port is that wire
                 continue
             g.ports[p.name] = self.define(Def(full, "port", p, p.loc))
+        for s in binds:
+            existing = self.defs.get(s.name)
+            if existing is not None and isinstance(s.expr, ast.Name) and s.expr.name == s.name:
+                self.adopted[s.name] = existing  # lowered form: the output is that wire
+                continue
+            self.define(Def(s.name, "bind", s, s.loc))
 
     def lookup(self, name: str, loc: SourceLoc) -> tuple[Def, list[str]]:
         d = self.defs.get(name)
@@ -567,7 +575,7 @@ class _Elaborator:
                         outs.extend(_bit_names(p.name, vals[p.name]))
                 b.behaviors.append(BehaviorSpec(s.name, vals["active"][0], tuple(outs), s.loc))
             elif isinstance(s, ast.Bind):
-                value = self.defs[s.name].value
+                value = self.adopted.get(s.name, self.defs[s.name]).value
                 if s.kind == "motor":
                     if s.name not in ("left", "right"):
                         raise NetlistError(

@@ -150,7 +150,10 @@ class _Parser:
 
     def robot_stmt(self) -> ast.Robot:
         loc = self.next().loc
-        name = self.name("a robot name")
+        name = self.tok
+        if name.kind != "NAME" or "." in name.text:
+            raise self.error(f"expected a robot name, got {name}")
+        self.next()
         self.end_of_line("the robot name")
         return ast.Robot(name.text, loc)
 
@@ -534,6 +537,7 @@ class _Parser:
         return ast.Call(f.text, tuple(args), (), f.loc)
 
     def threshold(self) -> ast.Threshold:
+        """``0.4``, ``-0.01`` or ``(cond ? t1 : t2)`` (branches nest, with or without parens)."""
         if self.at("("):
             self.next()
             self.enter()
@@ -544,19 +548,20 @@ class _Parser:
         value, loc = self.number("a threshold (a number, or '(cond ? t1 : t2)')")
         return ast.ThrNum(value, loc)
 
-    def threshold_choice(self) -> ast.Threshold:
-        if self.tok.kind == "NUMBER" or self.at("-"):
-            value, loc = self.number("a threshold")
-            return ast.ThrNum(value, loc)
-        if self.at("("):
+    def threshold_branch(self) -> ast.Threshold:
+        if self.tok.kind == "NUMBER" or self.at("-") or self.at("("):
             return self.threshold()
+        self.enter()
+        inner = self.threshold_choice()
+        self.depth -= 1
+        return inner
+
+    def threshold_choice(self) -> ast.Threshold:
         cond = self.nary("|", self.xor_expr)
         q = self.expect("?", "in a threshold choice 'cond ? t1 : t2'")
-        self.enter()
-        a = self.threshold_choice()
+        a = self.threshold_branch()
         self.expect(":", "in a threshold choice 'cond ? t1 : t2'")
-        b = self.threshold_choice()
-        self.depth -= 1
+        b = self.threshold_branch()
         return ast.ThrChoice(cond, a, b, q.loc)
 
 
