@@ -10,7 +10,9 @@ How: :func:`compile_netlist` generates Python source — one numpy call per
 cell, in the netlist's levelised order, each writing into a preallocated row
 (``out=``), n-ary gates as a chain of in-place calls — and compiles it once
 (the approach of PyRTL's FastSimulation).  :class:`Evaluator` binds that code
-to a buffer for a given number of lanes and keeps the register state.
+to a buffer for a given number of lanes and keeps the register state.  Up to
+64 lanes (one word) a second generated function runs the same logic on Python
+ints, one operator per cell, because numpy's ~0.5 µs per call would dominate.
 
 Buffer layout: one ``(rows, W)`` array of little-endian uint64, ``W =
 ceil(N / 64)``; lane ``j`` is bit ``j % 64`` of word ``j // 64``.  Rows are
@@ -93,8 +95,11 @@ class Program:
 
     netlist: Netlist
     row_of: tuple[int, ...]  # net id -> buffer row
-    source: str  # the generated Python (for reading and debugging)
+    n_sources: int  # rows 0..n_sources-1: inputs, random bits, registers
+    source: str  # the generated numpy code (for reading and debugging)
     code: object  # compiled code object defining ``bind(rows)``
+    int_source: str  # the generated one-word code on Python ints
+    int_code: object  # compiled code object defining ``kernel(sources)``
 
     @property
     def n_rows(self) -> int:
@@ -104,6 +109,7 @@ class Program:
 # Python's bitwise ufuncs, by the op that chains them.
 _CHAIN = {Op.AND: "AND", Op.NAND: "AND", Op.OR: "OR", Op.NOR: "OR", Op.XOR: "XOR", Op.XNOR: "XOR"}
 _NEGATED = {Op.NAND, Op.NOR, Op.XNOR}
+_INT_OP = {Op.AND: " & ", Op.NAND: " & ", Op.OR: " | ", Op.NOR: " | ", Op.XOR: " ^ ", Op.XNOR: " ^ "}
 
 
 def compile_netlist(netlist: Netlist) -> Program:
@@ -119,7 +125,8 @@ def compile_netlist(netlist: Netlist) -> Program:
     def r(net: int) -> str:
         return f"r{row_of[net]}"
 
-    body: list[str] = []
+    body: list[str] = []  # numpy calls on rows of W words
+    ints: list[str] = []  # the same logic on one 64-bit word as a Python int
     used: set[int] = set()
     for net in netlist.order:
         cell = netlist.cells[net]
@@ -127,17 +134,23 @@ def compile_netlist(netlist: Netlist) -> Program:
         o, a = r(net), [r(x) for x in cell.args]
         if cell.op is Op.BUF:
             body.append(f"COPY({o}, {a[0]})")
+            ints.append(f"{o} = {a[0]}")
         elif cell.op is Op.NOT:
             body.append(f"INV({a[0]}, out={o})")
+            ints.append(f"{o} = {a[0]} ^ M")
         elif cell.op is Op.MUX:  # s ? a : b  ==  b ^ ((a ^ b) & s)
             s, x, y = a
             body += [f"XOR({x}, {y}, out={o})", f"AND({o}, {s}, out={o})", f"XOR({o}, {y}, out={o})"]
+            ints.append(f"{o} = {y} ^ (({x} ^ {y}) & {s})")
         else:  # n-ary and/or/xor and their complements (levelise orders gates only)
             fn = _CHAIN[cell.op]
             body.append(f"{fn}({a[0]}, {a[1]}, out={o})")
             body += [f"{fn}({o}, {x}, out={o})" for x in a[2:]]
+            expr = _INT_OP[cell.op].join(a)
             if cell.op in _NEGATED:
                 body.append(f"INV({o}, out={o})")
+                expr = f"({expr}) ^ M"
+            ints.append(f"{o} = {expr}")
     lines = ["def bind(rows):"]
     lines += [f"    r{k} = rows[{k}]" for k in sorted(used)]
     lines.append("    def comb():")
@@ -145,7 +158,18 @@ def compile_netlist(netlist: Netlist) -> Program:
     lines.append("    return comb")
     source = "\n".join(lines) + "\n"
     code = compile(source, f"<compiled netlist {netlist.name}>", "exec")
-    return Program(netlist, tuple(row_of), source, code)
+
+    n_sources = len(netlist.input_nets) + len(netlist.rand_nets) + len(netlist.dff_nets)
+    k_lines = ["def kernel(src):"]
+    if n_sources:
+        k_lines.append("    " + ", ".join(f"r{k}" for k in range(n_sources)) + ", = src")
+    for net in netlist.nets_of(Op.CONST):
+        k_lines.append(f"    {r(net)} = {'M' if netlist.cells[net].param else 0}")
+    k_lines += [f"    {line}" for line in ints]
+    k_lines.append("    return [" + ", ".join(f"r{k}" for k in range(len(layout))) + "]")
+    int_source = "\n".join(k_lines) + "\n"
+    int_code = compile(int_source, f"<compiled netlist {netlist.name}, one word>", "exec")
+    return Program(netlist, tuple(row_of), n_sources, source, code, int_source, int_code)
 
 
 _NAMESPACE = {
@@ -193,12 +217,28 @@ class Evaluator:
         self._init = np.array(
             [ALL_ONES if nl.cells[n].param else 0 for n in nl.dff_nets], dtype=WORD
         )
-        namespace = dict(_NAMESPACE)
-        exec(self.program.code, namespace)
-        self._comb = namespace["bind"](list(self.buffer))
+        self._comb = self._bind_one_word() if self.words == 1 else self._bind_rows()
         for n in nl.nets_of(Op.CONST):
             self.buffer[row[n]] = ALL_ONES if nl.cells[n].param else 0
         self.reset()
+
+    def _bind_rows(self):
+        namespace = dict(_NAMESPACE)
+        exec(self.program.code, namespace)
+        return namespace["bind"](list(self.buffer))
+
+    def _bind_one_word(self):
+        """Up to 64 lanes: the logic on Python ints, clear of numpy's per-call overhead."""
+        namespace = {"M": (1 << 64) - 1}
+        exec(self.program.int_code, namespace)
+        kernel = namespace["kernel"]
+        column = self.buffer[:, 0]
+        n_sources = self.program.n_sources
+
+        def comb() -> None:
+            column[:] = kernel(column[:n_sources].tolist())
+
+        return comb
 
     def reset(self) -> None:
         """Put every lane's registers back to their initial values."""
