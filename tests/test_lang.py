@@ -29,10 +29,10 @@ sensor photo_r = light(-30, fov=60, range=6)
 sensor pushed = switch(180, fov=90, range=1)
 wire ir_l = ir_l < 0.05
 wire ir_r = ir_r < 0.05
-wire lit_l = photo_l > 0.5
-wire lit_r = photo_r > 0.5
-wire amb_l = photo_l > 0.1
-wire amb_r = photo_r > 0.1
+wire lit_l = photo_l > 0.35
+wire lit_r = photo_r > 0.35
+wire amb_l = photo_l > 0.2
+wire amb_r = photo_r > 0.2
 wire pushed = pushed > 0.5
 wire obst_l = not(ir_l)
 wire obst_r = not(ir_r)
@@ -123,10 +123,10 @@ def test_avoid_goal_find_declares_the_hardware_robot():
     assert [(i.name, i.sensor, i.compare, i.threshold) for i in n.inputs] == [
         ("ir_l", "ir_l", "<", 0.05),
         ("ir_r", "ir_r", "<", 0.05),
-        ("lit_l", "photo_l", ">", 0.5),
-        ("lit_r", "photo_r", ">", 0.5),
-        ("amb_l", "photo_l", ">", 0.1),
-        ("amb_r", "photo_r", ">", 0.1),
+        ("lit_l", "photo_l", ">", 0.35),
+        ("lit_r", "photo_r", ">", 0.35),
+        ("amb_l", "photo_l", ">", 0.2),
+        ("amb_r", "photo_r", ">", 0.2),
         ("pushed", "pushed", ">", 0.5),
     ]
     assert [b.name for b in n.behaviors] == ["avoid", "goal", "find"]
