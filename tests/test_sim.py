@@ -136,8 +136,9 @@ def test_registers_are_present_state_sources_and_next_state_results():
 
 def test_too_many_sources_is_refused():
     nl = gate_netlist(Op.OR, MAX_SOURCES + 1)
-    with pytest.raises(NetlistError, match=f"{MAX_SOURCES + 1} sources"):
+    with pytest.raises(NetlistError, match=f"{MAX_SOURCES + 1} sources") as err:
         truth_table(nl)
+    assert err.value.render().startswith(f"<netlist>:1:1: error: truth table of 'or{MAX_SOURCES + 1}'")
 
 
 def test_constant_only_netlist_has_one_row():

@@ -38,7 +38,7 @@ from typing import IO, Iterator
 
 import numpy as np
 
-from ..errors import NetlistError
+from ..errors import NetlistError, SourceLoc
 from ..ir import Netlist
 from .compiled import ALL_ONES, WORD, Evaluator, n_words, unpack
 
@@ -122,7 +122,8 @@ def truth_table(netlist: Netlist) -> TruthTable:
         raise NetlistError(
             f"truth table of '{netlist.name}' needs {k} sources ({len(netlist.inputs)} inputs, "
             f"{len(netlist.rand_nets)} random bits, {len(dffs)} registers) = 2**{k} rows; "
-            f"at most {MAX_SOURCES} sources can be enumerated"
+            f"at most {MAX_SOURCES} sources can be enumerated",
+            SourceLoc(netlist.source, 1),
         )
     results = [(o.name, "output", o.net) for o in netlist.outputs]
     results += [(netlist.net_names[n] + "'", "next", netlist.cells[n].args[0]) for n in dffs]
