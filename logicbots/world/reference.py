@@ -96,7 +96,7 @@ def _light(world: "World", spec: SensorSpec, p: pymunk.Vec2d, axis: float, half:
     from .world import CAT_ROBOT
 
     mount = p + RADIUS * pymunk.Vec2d(math.cos(axis), math.sin(axis))
-    value = float(world.ambient.at(np.array([mount.x, mount.y])))
+    value = float(world.ambient.at_xy(np.array(mount.x), np.array(mount.y)))
     reach = spec.range + RADIUS
     shape = world.box_shape
     info = shape.point_query(p)

@@ -113,16 +113,16 @@ class Ambient:
         lattice *= math.sqrt(2.0 / AMBIENT_WAVES)
         return cls(cfg.level, cfg.variation, lattice, spacing)
 
-    def at(self, xy: np.ndarray) -> np.ndarray:
-        """Ambient light at points ``xy`` (..., 2): ``level + variation * field``."""
-        xy = np.asarray(xy, dtype=np.float64)
+    def at_xy(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Ambient light at points (x, y): ``level + variation * field``."""
+        x = np.asarray(x, dtype=np.float64)
         if self.variation == 0:
-            return np.full(xy.shape[:-1], self.level)
-        n = self.lattice.shape[0]
-        g = np.clip(xy / self.spacing, 0.0, n - 1.000001)
-        i = g.astype(np.int64)
-        f = g - i
-        ix, iy, fx, fy = i[..., 0], i[..., 1], f[..., 0], f[..., 1]
+            return np.full(x.shape, self.level)
+        top = self.lattice.shape[0] - 1.000001
+        gx = np.clip(x / self.spacing, 0.0, top)
+        gy = np.clip(np.asarray(y, dtype=np.float64) / self.spacing, 0.0, top)
+        ix, iy = gx.astype(np.int64), gy.astype(np.int64)
+        fx, fy = gx - ix, gy - iy
         lat = self.lattice
         low = lat[ix, iy] * (1 - fx) + lat[ix + 1, iy] * fx
         high = lat[ix, iy + 1] * (1 - fx) + lat[ix + 1, iy + 1] * fx
@@ -185,58 +185,62 @@ def discs_in_cones(dist: np.ndarray, bearing: np.ndarray, axis: np.ndarray, half
     return np.where(beta <= 0, dist - RADIUS, np.where(cut, along, np.inf))
 
 
-def ray_box(o: np.ndarray, u: np.ndarray, half: float) -> np.ndarray:
-    """First hit (slab method) of rays from ``o`` along unit ``u`` (box frame, (..., 2)) on [-half, half]²."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t1 = (-half - o) / u
-        t2 = (half - o) / u
-    near = np.fmax(np.fmin(t1[..., 0], t2[..., 0]), np.fmin(t1[..., 1], t2[..., 1]))
-    far = np.fmin(np.fmax(t1[..., 0], t2[..., 0]), np.fmax(t1[..., 1], t2[..., 1]))
+def ray_box(ox: np.ndarray, oy: np.ndarray, ux: np.ndarray, uy: np.ndarray, h: float) -> np.ndarray:
+    """First hit (slab method) of rays from (ox, oy) along unit (ux, uy), box frame, on [-h, h]²."""
+    x1, x2 = (-h - ox) / ux, (h - ox) / ux
+    y1, y2 = (-h - oy) / uy, (h - oy) / uy
+    near = np.fmax(np.fmin(x1, x2), np.fmin(y1, y2))
+    far = np.fmin(np.fmax(x1, x2), np.fmax(y1, y2))
     return np.where((near <= far) & (far >= 0), np.maximum(near, 0.0), np.inf)
 
 
 def box_in_cones(
-    p: np.ndarray, axis: np.ndarray, half: np.ndarray, centre: np.ndarray, angle: float, size: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Distance from apexes ``p`` (C, 2) to the box's nearest point in cones ``axis`` (B, C), and that point.
+    px: np.ndarray,
+    py: np.ndarray,
+    axis: np.ndarray,
+    half: np.ndarray,
+    centre: np.ndarray,
+    angle: float,
+    size: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Distance from apexes (px, py) (C,) to the box's nearest point in cones ``axis`` (B, C), and that point.
 
-    The nearest point overall (clamp in the box frame) if it is in the cone,
-    else the nearer first hit of the two edge rays.
+    The nearest point overall (a clamp in the box frame) if it is in the
+    cone, else the nearer first hit of the two edge rays.
     """
     ca, sa = math.cos(angle), math.sin(angle)
-    d = p - centre
-    o = np.stack([ca * d[:, 0] + sa * d[:, 1], -sa * d[:, 0] + ca * d[:, 1]], axis=1)
+    dx, dy = px - centre[0], py - centre[1]
+    ox, oy = ca * dx + sa * dy, ca * dy - sa * dx
     h = size / 2
-    v = np.clip(o, -h, h) - o
-    dist = np.hypot(v[:, 0], v[:, 1])
-    bearing = np.arctan2(v[:, 1], v[:, 0]) + angle
-    seen = (dist == 0) | (np.abs(wrap(bearing - axis)) <= half)
+    vx, vy = np.clip(ox, -h, h) - ox, np.clip(oy, -h, h) - oy
+    dist = np.hypot(vx, vy)
+    seen = (dist == 0) | (np.abs(wrap(np.arctan2(vy, vx) + angle - axis)) <= half)
     t = np.where(seen, dist, np.inf)
-    point = np.broadcast_to(p + np.stack([ca * v[:, 0] - sa * v[:, 1], sa * v[:, 0] + ca * v[:, 1]], axis=1), axis.shape + (2,))
+    qx = np.broadcast_to(px + ca * vx - sa * vy, axis.shape)
+    qy = np.broadcast_to(py + sa * vx + ca * vy, axis.shape)
     for edge in (axis - half, axis + half):
         ce, se = np.cos(edge), np.sin(edge)
-        u = np.stack([ca * ce + sa * se, -sa * ce + ca * se], axis=-1)
-        te = ray_box(o, u, h)
+        te = ray_box(ox, oy, ca * ce + sa * se, ca * se - sa * ce, h)
         closer = te < t
-        t = np.where(closer, te, t)
-        hit = p + np.where(closer, te, 0.0)[..., None] * np.stack([ce, se], axis=-1)
-        point = np.where(closer[..., None], hit, point)
-    return t, point
+        if closer.any():
+            t = np.where(closer, te, t)
+            reach = np.where(closer, te, 0.0)
+            qx = np.where(closer, px + reach * ce, qx)
+            qy = np.where(closer, py + reach * se, qy)
+    return t, qx, qy
 
 
 #: Outward normal angles of the walls' inner faces x = 0, x = size, y = 0, y = size.
-WALL_NORMALS = np.array([math.pi, 0.0, -math.pi / 2, math.pi / 2])
+WALL_NORMALS = np.array([math.pi, 0.0, -math.pi / 2, math.pi / 2])[:, None, None]
 
 
-def walls_in_cones(p: np.ndarray, axis: np.ndarray, half: np.ndarray, size: float) -> np.ndarray:
-    """Distance from apexes ``p`` (C, 2) to the nearest wall point inside cones ``axis`` (B, C)."""
-    d = np.stack([p[:, 0], size - p[:, 0], p[:, 1], size - p[:, 1]])[:, None, :]  # (4, 1, C)
-    normal = WALL_NORMALS[:, None, None]
-    t = np.where(np.abs(wrap(normal - axis)) <= half, d, np.inf)
+def walls_in_cones(px: np.ndarray, py: np.ndarray, axis: np.ndarray, half: np.ndarray, size: float) -> np.ndarray:
+    """Distance from apexes (px, py) (C,) to the nearest wall point inside cones ``axis`` (B, C)."""
+    d = np.stack([px, size - px, py, size - py])[:, None, :]  # (4, 1, C)
+    t = np.where(np.abs(wrap(WALL_NORMALS - axis)) <= half, d, np.inf)
     for edge in (axis - half, axis + half):
-        c = np.cos(edge - normal)
-        with np.errstate(divide="ignore"):
-            t = np.minimum(t, np.where(c > 1e-12, d / c, np.inf))
+        c = np.cos(edge - WALL_NORMALS)
+        t = np.minimum(t, np.where(c > 1e-12, d / c, np.inf))
     return t.min(axis=0)
 
 
@@ -306,6 +310,9 @@ class Plan:
     switch_back: np.ndarray  # bool per switch row
     switch_threshold: np.ndarray
     motion_rows: np.ndarray
+    box_rows: np.ndarray  # obstacle rows, then light rows
+    obstacle_in_robot_rows: np.ndarray  # position of each obstacle row within robot_rows
+    noise: tuple[tuple[int, float], ...]  # (row, sigma) from the specs' ``noise`` option
 
     @classmethod
     def of(cls, specs: Sequence[SensorSpec]) -> "Plan":
@@ -318,6 +325,8 @@ class Plan:
 
         robot_rows = rows(lambda k: k in ROBOT_KINDS)
         switch_rows = rows(lambda k: k == "switch")
+        obstacle_rows = rows(lambda k: k in OBSTACLE_KINDS)
+        light_rows = rows(lambda k: k == "light")
         return cls(
             specs=specs,
             off=np.array([c[0] for c in cones]),
@@ -325,29 +334,35 @@ class Plan:
             range=np.array([s.range for s in specs], dtype=np.float64),
             robot_rows=robot_rows,
             acoustic=np.array([kinds[k] == "acoustic" for k in robot_rows], dtype=bool),
-            obstacle_rows=rows(lambda k: k in OBSTACLE_KINDS),
-            light_rows=rows(lambda k: k == "light"),
+            obstacle_rows=obstacle_rows,
+            light_rows=light_rows,
             switch_rows=switch_rows,
             switch_back=np.array([math.cos(math.radians(specs[k].direction)) < 0 for k in switch_rows], dtype=bool),
             switch_threshold=np.array(
                 [float(dict(specs[k].options).get("threshold", BACK_THRESHOLD)) for k in switch_rows]
             ),
             motion_rows=rows(lambda k: k == "motion"),
+            box_rows=np.concatenate([obstacle_rows, light_rows]),
+            obstacle_in_robot_rows=np.searchsorted(robot_rows, obstacle_rows),
+            noise=tuple((k, float(dict(s.options)["noise"])) for k, s in enumerate(specs) if "noise" in dict(s.options)),
         )
 
 
-def _pairs(truth: GroundTruth, p: np.ndarray, idx: np.ndarray, reach: float, grid: "Grid | None"):
-    """Other robots near each query robot: (query index, robot index, dx, dy), sorted by query."""
-    n = len(truth.positions)
+def _pairs(
+    x: np.ndarray, y: np.ndarray, px: np.ndarray, py: np.ndarray, idx: np.ndarray, reach: float, grid: "Grid | None"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Other robots within ``reach`` of each query: (query index, robot index, dx, dy), sorted by query."""
     if grid is None:
-        qi = np.repeat(np.arange(len(idx)), n)
-        j = np.tile(np.arange(n), len(idx))
-    else:
-        qi, j = grid.near(p, reach)
+        dx = x[None, :] - px[:, None]
+        dy = y[None, :] - py[:, None]
+        close = dx * dx + dy * dy <= reach * reach
+        close[np.arange(len(idx)), idx] = False
+        qi, j = np.nonzero(close)
+        return qi, j, dx[qi, j], dy[qi, j]
+    qi, j = grid.near(np.stack([px, py], axis=1), reach)
     other = j != idx[qi]
     qi, j = qi[other], j[other]
-    d = truth.positions[j] - p[qi]
-    return qi, j, d
+    return qi, j, x[j] - px[qi], y[j] - py[qi]
 
 
 def _segments(qi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -358,12 +373,18 @@ def _segments(qi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def sense_fast(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) -> np.ndarray:
     """Readings (len(specs), len(idx)) for robots ``idx``; see the module docstring."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _sense(plan, truth, ambient, idx)
+
+
+def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) -> np.ndarray:
     n_q = len(idx)
     out = np.zeros((len(plan.specs), n_q))
     if n_q == 0:
         return out
     n_all = len(truth.positions)
-    p = truth.positions[idx]
+    x, y = truth.positions[:, 0], truth.positions[:, 1]
+    px, py = x[idx], y[idx]
     heading = truth.headings[idx]
     axis = heading[None, :] + plan.off[:, None]
     half = plan.half[:, None]
@@ -373,58 +394,52 @@ def sense_fast(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray
         grid = Grid(truth.positions, reach, truth.arena_size)
 
     # Robots seen by infrared, sonar, robot and acoustic sensors.
-    t = {}
     rows = plan.robot_rows
-    if len(rows):
-        nearest = np.full((len(rows), n_q), np.inf)
-        if n_all > 1:
-            reach = float(plan.range[rows].max()) + 2 * RADIUS
-            qi, _, d = _pairs(truth, p, idx, reach, grid)
-            if len(qi):
-                dist = np.hypot(d[:, 0], d[:, 1])
-                bearing = np.arctan2(d[:, 1], d[:, 0])
-                tp = discs_in_cones(dist, bearing, axis[rows][:, qi], half[rows])
-                starts, who = _segments(qi)
-                if plan.acoustic.any():
-                    loud = np.add.reduceat(proximity(tp, plan.range[rows][:, None]), starts, axis=1)
-                    out[rows[plan.acoustic][:, None], who] = loud[plan.acoustic]
-                nearest[:, who] = np.minimum.reduceat(tp, starts, axis=1)
-        for k, row in enumerate(rows):
-            t[int(row)] = nearest[k]
+    nearest = np.full((len(rows), n_q), np.inf)
+    if len(rows) and n_all > 1:
+        reach = float(plan.range[rows].max()) + 2 * RADIUS
+        qi, _, dx, dy = _pairs(x, y, px, py, idx, reach, grid)
+        if len(qi):
+            tp = discs_in_cones(np.hypot(dx, dy), np.arctan2(dy, dx), axis[rows][:, qi], half[rows])
+            starts, who = _segments(qi)
+            if plan.acoustic.any():
+                loud = np.add.reduceat(proximity(tp, plan.range[rows][:, None]), starts, axis=1)
+                out[rows[plan.acoustic][:, None], who] = loud[plan.acoustic]
+            nearest[:, who] = np.minimum.reduceat(tp, starts, axis=1)
 
     # The box, for obstacle and light sensors: only robots close enough look.
-    box_rows = np.concatenate([plan.obstacle_rows, plan.light_rows])
-    box_t = box_point = None
+    box_rows = plan.box_rows
+    box = None
     if len(box_rows):
         bc = truth.box_position
         far = truth.box_size * math.sqrt(0.5) + float(plan.range[box_rows].max()) + RADIUS
-        dc = p - bc
-        near_box = np.flatnonzero(dc[:, 0] * dc[:, 0] + dc[:, 1] * dc[:, 1] <= far * far)
+        dcx, dcy = px - bc[0], py - bc[1]
+        near_box = np.flatnonzero(dcx * dcx + dcy * dcy <= far * far)
         if len(near_box):
-            box_t, box_point = box_in_cones(
-                p[near_box], axis[box_rows][:, near_box], half[box_rows], bc, truth.box_angle, truth.box_size
+            box = (near_box,) + box_in_cones(
+                px[near_box], py[near_box], axis[box_rows][:, near_box], half[box_rows], bc, truth.box_angle, truth.box_size
             )
 
-    # Walls, for obstacle sensors.
+    # Walls and the box join the robots for obstacle sensors.
     obst = plan.obstacle_rows
     if len(obst):
+        at = plan.obstacle_in_robot_rows
+        if box is not None:
+            cols = box[0]
+            nearest[at[:, None], cols] = np.minimum(nearest[at][:, cols], box[1][: len(obst)])
         size = truth.arena_size
         reach = float(plan.range[obst].max()) + RADIUS
-        edge = np.minimum(np.minimum(p[:, 0], size - p[:, 0]), np.minimum(p[:, 1], size - p[:, 1]))
+        edge = np.minimum(np.minimum(px, size - px), np.minimum(py, size - py))
         near_wall = np.flatnonzero(edge <= reach)
-        if box_t is not None:
-            for k, row in enumerate(obst):
-                t[int(row)][near_box] = np.minimum(t[int(row)][near_box], box_t[k])
         if len(near_wall):
-            tw = walls_in_cones(p[near_wall], axis[obst][:, near_wall], half[obst], size)
-            for k, row in enumerate(obst):
-                t[int(row)][near_wall] = np.minimum(t[int(row)][near_wall], tw[k])
-    for k, row in enumerate(rows):
-        if not plan.acoustic[k]:
-            out[row] = proximity(t[int(row)], plan.range[row])
+            tw = walls_in_cones(px[near_wall], py[near_wall], axis[obst][:, near_wall], half[obst], size)
+            nearest[at[:, None], near_wall] = np.minimum(nearest[at][:, near_wall], tw)
+    if len(rows):
+        mins = ~plan.acoustic
+        out[rows[mins]] = proximity(nearest[mins], plan.range[rows[mins]][:, None])
 
     if len(plan.light_rows):
-        _light(plan, out, p, axis, idx, truth, ambient, grid, box_t, box_point, near_box if box_t is not None else None)
+        _light(plan, out, px, py, axis, idx, truth, ambient, grid, box)
     if len(plan.switch_rows):
         _switch(plan, out, idx, heading, truth)
     if len(plan.motion_rows):
@@ -436,48 +451,49 @@ def sense_fast(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray
 def _light(
     plan: Plan,
     out: np.ndarray,
-    p: np.ndarray,
+    px: np.ndarray,
+    py: np.ndarray,
     axis: np.ndarray,
     idx: np.ndarray,
     truth: GroundTruth,
     ambient: Ambient,
     grid: Grid | None,
-    box_t: np.ndarray | None,
-    box_point: np.ndarray | None,
-    near_box: np.ndarray | None,
+    box: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None,
 ) -> None:
     rows = plan.light_rows
     la = axis[rows]
-    mount = p[None, :, :] + RADIUS * np.stack([np.cos(la), np.sin(la)], axis=-1)
-    out[rows] = ambient.at(mount)
-    if box_t is None:
+    out[rows] = ambient.at_xy(px + RADIUS * np.cos(la), py + RADIUS * np.sin(la))
+    if box is None:
         return
-    n_obst = len(plan.obstacle_rows)
-    tl, pl = box_t[n_obst:], box_point[n_obst:]
+    near_box, bt, bx, by = box
+    first = len(plan.obstacle_rows)
+    tl, qx, qy = bt[first:], bx[first:], by[first:]
     rng = plan.range[rows][:, None]
     r_lit, c_lit = np.nonzero(tl - RADIUS <= rng)
     if len(r_lit) == 0:
         return
     who = near_box[c_lit]  # query index of each lit reading
-    a, b = p[who], pl[r_lit, c_lit]
-    shaded = np.zeros(len(who), dtype=bool)
-    if len(truth.positions) > 1:
-        seg = b - a
-        length2 = np.maximum((seg * seg).sum(axis=1), 1e-300)
+    ax, ay = px[who], py[who]
+    sx, sy = qx[r_lit, c_lit] - ax, qy[r_lit, c_lit] - ay
+    n_all = len(truth.positions)
+    if n_all > 1:
+        length2 = np.maximum(sx * sx + sy * sy, 1e-300)
+        x, y = truth.positions[:, 0], truth.positions[:, 1]
         if grid is None:
-            qi = np.repeat(np.arange(len(who)), len(truth.positions))
-            j = np.tile(np.arange(len(truth.positions)), len(who))
+            qi = np.repeat(np.arange(len(who)), n_all)
+            j = np.tile(np.arange(n_all), len(who))
         else:
-            qi, j = grid.near((a + b) / 2, float(np.sqrt(length2.max())) / 2 + RADIUS)
+            mid = np.stack([ax + sx / 2, ay + sy / 2], axis=1)
+            qi, j = grid.near(mid, float(np.sqrt(length2.max())) / 2 + RADIUS)
         other = j != idx[who[qi]]
         qi, j = qi[other], j[other]
-        c = truth.positions[j] - a[qi]
-        s = np.clip((c * seg[qi]).sum(axis=1) / length2[qi], 0.0, 1.0)
-        miss = c - s[:, None] * seg[qi]
-        blocks = (miss * miss).sum(axis=1) < RADIUS * RADIUS
-        shaded = np.bincount(qi[blocks], minlength=len(who)) > 0
-    keep = ~shaded
-    r_lit, c_lit, who = r_lit[keep], c_lit[keep], who[keep]
+        cx, cy = x[j] - ax[qi], y[j] - ay[qi]
+        s = np.clip((cx * sx[qi] + cy * sy[qi]) / length2[qi], 0.0, 1.0)
+        mx, my = cx - s * sx[qi], cy - s * sy[qi]
+        blocks = mx * mx + my * my < RADIUS * RADIUS
+        if blocks.any():
+            keep = np.bincount(qi[blocks], minlength=len(who)) == 0
+            r_lit, c_lit, who = r_lit[keep], c_lit[keep], who[keep]
     out[rows[r_lit], who] += truth.box_light * proximity(tl[r_lit, c_lit], rng[r_lit, 0])
 
 

@@ -65,16 +65,6 @@ class Snapshot:
     finished: bool
 
 
-def plan_noise(plan: Plan, default: float) -> list[tuple[int, float]]:
-    """(row, sigma) for every sensor that gets Gaussian noise."""
-    out = []
-    for k, spec in enumerate(plan.specs):
-        sigma = float(dict(spec.options).get("noise", default))
-        if sigma > 0:
-            out.append((k, sigma))
-    return out
-
-
 class World:
     """A scenario made physical.  ``rng`` is the only source of randomness.
 
@@ -308,8 +298,12 @@ class World:
         buf.clear()
         pb.get_space_arbiters(self.space, _ARB_INT | pb.ArbiterFields.NORMAL, buf)
         ints = np.frombuffer(buf.int_buf(), dtype=np.uintp).reshape(-1, 3)
-        normals = np.frombuffer(buf.float_buf()).reshape(-1, 2)
         touching = ints[:, 2] > 0
+        if not touching.any():
+            self.contacts = ContactSet.empty()
+            self._pairs_prev = self._pairs_prev[:0]
+            return
+        normals = np.frombuffer(buf.float_buf()).reshape(-1, 2)
         a = self._code_of(ints[touching, 0].astype(np.uint64))
         b = self._code_of(ints[touching, 1].astype(np.uint64))
         normal = normals[touching]
@@ -323,7 +317,10 @@ class World:
         direction = np.concatenate([normal[side_a], -normal[side_b]])
         self.contacts = ContactSet(robot, np.arctan2(direction[:, 1], direction[:, 0]))
         keys = np.unique(np.minimum(a, b) * (n + 2) + np.maximum(a, b))
-        self.collisions += int(np.count_nonzero(~np.isin(keys, self._pairs_prev, assume_unique=True)))
+        if len(self._pairs_prev):
+            self.collisions += int(np.count_nonzero(~np.isin(keys, self._pairs_prev, assume_unique=True)))
+        else:
+            self.collisions += len(keys)
         self._pairs_prev = keys
 
     def _code_of(self, ids: np.ndarray) -> np.ndarray:
@@ -370,9 +367,19 @@ class World:
             out = sense_fast(plan, self.truth(), self.ambient, idx)
         else:
             out = reference.sense(self, plan.specs, idx)
-        for k, sigma in plan_noise(plan, self.scenario.noise):
-            out[k] += self.rng.normal(0.0, sigma, size=len(idx))
+        if plan.noise or self.scenario.noise > 0:
+            for k, sigma in self._noise(plan):
+                out[k] += self.rng.normal(0.0, sigma, size=len(idx))
         return out
+
+    def _noise(self, plan: Plan) -> list[tuple[int, float]]:
+        """(row, sigma) of every noisy sensor: its own option, else the scenario's default."""
+        own = dict(plan.noise)
+        return [
+            (k, own.get(k, self.scenario.noise))
+            for k in range(len(plan.specs))
+            if own.get(k, self.scenario.noise) > 0
+        ]
 
     def _plan(self, specs: "list[SensorSpec] | tuple[SensorSpec, ...]") -> Plan:
         """The digested sensor list, cached by identity (the tick loop passes the same list)."""

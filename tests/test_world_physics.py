@@ -1,0 +1,191 @@
+"""Physics: bounded-force drive, the box one robot cannot move, walls, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from logicbots.errors import ScenarioError
+from logicbots.ir import SensorSpec
+from logicbots.world import World, default_scenario, parse_scenario
+
+
+def posed(*poses: tuple[float, float, float], extra: str = "") -> World:
+    listed = ", ".join(f"[{x}, {y}, {h}]" for x, y, h in poses)
+    return World(parse_scenario(f"robots:\n  - poses: [{listed}]\n{extra}"), np.random.default_rng(0))
+
+
+def run(world: World, left: float, right: float, ticks: int) -> World:
+    n = world.n_robots
+    for _ in range(ticks):
+        world.drive(np.full(n, left), np.full(n, right))
+        world.step()
+    return world
+
+
+# The box (5 d square) sits at (20, 20): its lower face is the line y = 17.5.
+BELOW = 16.9
+
+
+def test_one_robot_cannot_move_the_box():
+    for x in (20.0, 17.8, 22.2):  # middle of the face and near each corner
+        w = run(posed((x, BELOW, 90)), 0.1, 0.1, 300)
+        assert w.box_displacement < 0.01, (x, w.box_displacement)
+        assert abs(w.box_angle) < 0.01, (x, w.box_angle)
+        assert w.positions[0, 1] < 17.01  # the robot is stuck against the face
+
+
+def test_two_robots_on_one_side_can():
+    w = run(posed((19.4, BELOW, 90), (20.6, BELOW, 90)), 0.1, 0.1, 100)
+    # 40 of force against 30 of friction: the box is moving at near the robots' speed.
+    assert w.box_displacement > 4.0, w.box_displacement
+    assert w.box_position[1] > 20 + 4.0
+    assert abs(w.box_angle) < 0.01
+
+
+def test_two_robots_pushing_opposite_sides_cancel():
+    w = run(posed((20, BELOW, 90), (20, 40 - BELOW, -90)), 0.1, 0.1, 200)
+    assert w.box_displacement < 0.01, w.box_displacement
+
+
+def test_fast_speed_and_turn_rate():
+    w = posed((10, 10, 0), (30, 30, 0))
+    w.drive(np.array([0.1, 0.05]), np.array([0.1, 0.05]))
+    w.step()  # the first tick accelerates (one step of velocity lag)
+    x0 = w.positions[:, 0].copy()
+    run(w, 0.1, 0.1, 0)
+    w.drive(np.array([0.1, 0.05]), np.array([0.1, 0.05]))
+    w.step()
+    assert w.forward_speed() == pytest.approx([0.1, 0.05], abs=1e-9)
+    assert w.positions[:, 0] - x0 == pytest.approx([0.1, 0.05], abs=1e-9)
+    # Turn right: left wheel fast, right wheel stopped -> clockwise 0.1/axle rad per tick.
+    run(w, 0.1, 0.0, 3)
+    h0 = w.headings.copy()
+    run(w, 0.1, 0.0, 1)
+    turn = np.degrees(w.headings - h0)
+    assert turn == pytest.approx(-math.degrees(0.1 / 0.5), abs=1e-6)  # -11.46 deg per tick
+    # Speed 0.05 d/tick, aimed half a tick's turn ahead of the heading.
+    assert np.hypot(*w.velocities.T) * w.dt == pytest.approx(0.05, abs=1e-9)
+
+
+def test_reverse():
+    w = run(posed((10, 10, 0)), -0.05, -0.05, 20)
+    assert w.forward_speed()[0] == pytest.approx(-0.05, abs=1e-9)
+
+
+def test_walls_keep_robots_in_and_count_collisions():
+    w = run(posed((38, 10, 0)), 0.1, 0.1, 100)
+    assert w.positions[0, 0] <= 40 - 0.5 + 0.01
+    assert w.collisions == 1
+    run(w, -0.1, -0.1, 20)
+    run(w, 0.1, 0.1, 60)
+    assert w.collisions == 2
+
+
+def test_robot_robot_collision_counted_once():
+    w = run(posed((10, 10, 0), (13, 10, 180)), 0.1, 0.1, 40)
+    assert w.collisions == 1
+    assert w.positions[1, 0] - w.positions[0, 0] > 0.98
+
+
+def test_box_pushed_off_the_edge_finishes():
+    w = posed((19.4, BELOW, 90), (20.6, BELOW, 90))
+    while not w.finished and w.tick < 1000:
+        run(w, 0.1, 0.1, 1)
+    assert w.finished and w.box_position[1] > 40
+    assert 200 < w.tick < 400, w.tick
+    assert len(w.box_path) == w.tick + 1
+    assert w.box_path[0] == (20.0, 20.0)
+    assert w.box_displacement == pytest.approx(math.dist(w.box_path[0], w.box_path[-1]))
+
+
+def test_walled_box_stops_at_the_wall():
+    w = posed((19.4, BELOW, 90), (20.6, BELOW, 90), extra="arena: {edges: walls}\nstop: {box_displacement: 30}\n")
+    run(w, 0.1, 0.1, 400)
+    assert w.box_position[1] <= 40 - 2.5 + 0.05
+    assert not w.finished
+
+
+def test_displacement_stop():
+    w = posed((19.4, BELOW, 90), (20.6, BELOW, 90), extra="stop: {box_off_edge: false, box_displacement: 2}\n")
+    run(w, 0.1, 0.1, 60)
+    assert w.finished and 2 <= w.box_displacement < 19
+
+
+def test_random_placement_does_not_overlap():
+    s = parse_scenario("arena: {size: 20}\nrobots: 150\n")
+    w = World(s, np.random.default_rng(5))
+    p = w.positions
+    d = np.hypot(*(p[:, None, :] - p[None, :, :]).transpose(2, 0, 1))
+    d[np.arange(len(p)), np.arange(len(p))] = np.inf
+    assert d.min() >= 1.0
+    assert ((p >= 0.5) & (p <= 19.5)).all()
+    local = np.abs(p - 10.0)
+    gap = np.hypot(np.maximum(local[:, 0] - 2.5, 0), np.maximum(local[:, 1] - 2.5, 0))
+    assert gap.min() >= 0.5
+    assert len(set(np.round(w.headings, 6))) == 150
+
+
+def test_overfull_arena_is_refused_with_numbers():
+    with pytest.raises(ScenarioError, match=r"cannot place robot \d+ of 900 .* 10 x 10 d arena"):
+        World(parse_scenario("arena: {size: 10}\nbox: {size: 1}\nrobots: 900\n"), np.random.default_rng(0))
+
+
+def test_groups_and_robot_override():
+    s = parse_scenario("robots:\n  - {netlist: a.net, count: 3}\n  - {netlist: b.net, count: 2}\n", "<s>")
+    w = World(s, np.random.default_rng(0))
+    assert w.n_robots == 5 and w.robot_groups.tolist() == [0, 0, 0, 1, 1]
+    w = World(s, np.random.default_rng(0), n_robots=10)
+    assert w.robot_groups.tolist() == [0] * 6 + [1] * 4
+
+
+SPECS = (
+    SensorSpec("ir_l", "infrared", 20, 30, 1.5, (("noise", 0.01),)),
+    SensorSpec("ir_r", "infrared", -20, 30, 1.5),
+    SensorSpec("robot", "robot", 0, 120, 4),
+)
+
+
+def wander(world: World, ticks: int) -> World:
+    """A small reactive controller (avoid left/right), so sensing feeds the physics."""
+    for _ in range(ticks):
+        r = world.sense(SPECS)
+        left = np.where(r[1] > 0.05, 0.0, 0.1)
+        right = np.where(r[0] > 0.05, 0.0, 0.1)
+        world.drive(left, right)
+        world.step()
+    return world
+
+
+def test_same_seed_is_bit_identical_over_500_ticks():
+    s = parse_scenario("arena: {size: 20}\nrobots: 40\n")
+    a = wander(World(s, np.random.default_rng(11)), 500)
+    b = wander(World(s, np.random.default_rng(11)), 500)
+    assert a.state_hash() == b.state_hash()
+    assert a.collisions == b.collisions
+    c = wander(World(s, np.random.default_rng(12)), 500)
+    assert c.state_hash() != a.state_hash()
+
+
+def test_reference_io_path_steps_identically():
+    s = parse_scenario("arena: {size: 20}\nrobots: 30\n")
+    a = wander(World(s, np.random.default_rng(2)), 150)
+    b = wander(World(s, np.random.default_rng(2), sensing="reference"), 150)
+    assert a.state_hash() == b.state_hash() and a.collisions == b.collisions
+
+
+def test_snapshot_is_a_copy():
+    w = World(default_scenario(), np.random.default_rng(0))
+    snap = w.snapshot()
+    run(w, 0.1, 0.1, 5)
+    assert snap.tick == 0 and w.tick == 5
+    assert not np.array_equal(snap.positions, w.positions)
+    assert snap.arena_size == 40 and snap.box_size == 5 and snap.box_position == (20.0, 20.0)
+
+
+def test_drive_checks_shape():
+    w = World(default_scenario(), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="5 wheel speeds"):
+        w.drive(np.zeros(4), np.zeros(4))
