@@ -1,0 +1,171 @@
+"""Sensors: hand-computed readings, and the numpy path against pymunk's own queries."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from logicbots.errors import NetlistError
+from logicbots.ir import SensorSpec
+from logicbots.world import World, parse_scenario
+
+FLAT = "ambient: {level: 0.2, variation: 0}\n"
+
+
+def posed(*poses: tuple[float, float, float], extra: str = FLAT) -> World:
+    listed = ", ".join(f"[{x}, {y}, {h}]" for x, y, h in poses)
+    return World(parse_scenario(f"robots:\n  - poses: [{listed}]\n{extra}"), np.random.default_rng(0))
+
+
+def spec(kind: str, direction: float = 0.0, fov: float = 30.0, rng: float = 1.5, **options) -> SensorSpec:
+    return SensorSpec(f"{kind}{direction:g}", kind, direction, fov, rng, tuple(options.items()))
+
+
+def one(world: World, s: SensorSpec, robot: int = 0) -> float:
+    return float(world.sense([s])[0, robot])
+
+
+def test_infrared_sees_the_wall_straight_ahead():
+    w = posed((38.5, 10, 0))
+    assert one(w, spec("infrared")) == pytest.approx(1 - 1.0 / 1.5)  # gap 1.0 of 1.5
+    assert one(posed((37.9, 10, 0)), spec("infrared")) == 0.0  # gap 1.6 > range
+
+
+def test_infrared_sees_the_wall_through_its_cone_edge():
+    # Axis at +20 deg, 30 deg wide: the wall's normal (0 deg) is outside the cone,
+    # the cone's right edge ray at 5 deg meets the wall at 1.5 / cos(5 deg).
+    w = posed((38.5, 10, 0))
+    gap = 1.5 / math.cos(math.radians(5)) - 0.5
+    assert one(w, spec("infrared", 20)) == pytest.approx(1 - gap / 1.5)
+
+
+def test_robot_sensor_ahead_and_at_the_cone_edge():
+    w = posed((10, 10, 0), (13, 10, 0))
+    assert one(w, spec("robot", 0, 120, 4)) == pytest.approx(1 - 2.0 / 4)
+    # A robot 2 d away at bearing 70 deg: 10 deg outside a 120 deg cone, but the
+    # edge ray still cuts its disc.
+    b = math.radians(70)
+    w = posed((10, 10, 0), (10 + 2 * math.cos(b), 10 + 2 * math.sin(b), 0))
+    beta = math.radians(10)
+    t = 2 * math.cos(beta) - math.sqrt(0.25 - (2 * math.sin(beta)) ** 2)
+    assert one(w, spec("robot", 0, 120, 4)) == pytest.approx(1 - (t - 0.5) / 4)
+    assert one(w, spec("robot", 0, 90, 4)) == 0.0  # 25 deg outside: missed
+
+
+def test_infrared_sees_robots_but_the_robot_sensor_ignores_the_box():
+    w = posed((20, 16.5, 90))  # 1.0 below the box's lower face (y = 17.5)
+    assert one(w, spec("infrared")) == pytest.approx(1 - 0.5 / 1.5)
+    assert one(w, spec("robot", 0, 120, 4)) == 0.0
+
+
+def test_light_from_the_box_with_ambient_and_occlusion():
+    s = spec("light", 0, 60, 6)
+    w = posed((20, 13, 90))  # box face 4.5 away: gap 4 of 6
+    assert one(w, s) == pytest.approx(0.2 + 1 / 3)
+    assert one(posed((20, 13, -90)), s) == pytest.approx(0.2)  # facing away: ambient only
+    assert one(posed((20, 9, 90)), s) == pytest.approx(0.2)  # gap 8 > 6: out of range
+    blocked = posed((20, 13, 90), (20, 15, 0))
+    assert one(blocked, s) == pytest.approx(0.2)
+    beside = posed((20, 13, 90), (21.5, 15, 0))
+    assert one(beside, s) == pytest.approx(0.2 + 1 / 3)
+
+
+def test_ambient_field_varies_smoothly():
+    w = World(parse_scenario("ambient: {level: 0.5, variation: 0.1, scale: 10}\n"), np.random.default_rng(3))
+    xs = np.linspace(1, 39, 400)
+    a = w.ambient.at_xy(xs, np.full_like(xs, 20.0))
+    assert a.std() > 0.02 and abs(a.mean() - 0.5) < 0.1
+    assert np.abs(np.diff(a)).max() < 0.02  # smooth: small steps between nearby points
+
+
+def test_acoustic_sums_over_robots_in_view():
+    w = posed((10, 10, 0), (12, 10, 0), (10, 13, 0), (6, 10, 0))
+    loud = one(w, spec("acoustic", 0, 360, 5))
+    assert loud == pytest.approx((1 - 1.0 / 5) + (1 - 2.0 / 5) + (1 - 3.0 / 5))
+    ahead = one(w, spec("acoustic", 0, 90, 5))
+    assert ahead == pytest.approx(1 - 1.0 / 5)
+
+
+def test_motion_and_switches():
+    w = posed((10, 10, 0), (20, 16.9, 90))
+    for _ in range(30):
+        w.drive(np.array([0.1, 0.1]), np.array([0.1, 0.1]))
+        w.step()
+    specs = [spec("motion"), spec("switch", 0, 90, 1), spec("switch", 180, 90, 1)]
+    r = w.sense(specs)
+    assert r[0, 0] == pytest.approx(0.1) and abs(r[0, 1]) < 1e-6  # robot 1 is stuck on the box
+    assert r[1].tolist() == [0.0, 1.0]  # front bumper touches the box
+    assert r[2].tolist() == [0.0, 0.0]
+
+
+def test_back_switch_fires_when_pushed_backward():
+    # Robot 0 is stopped, facing +x; robots 1 and 2 push it from the front
+    # with twice its holding force.
+    w = posed((10, 10, 0), (11.0, 10, 180), (12.0, 10, 180))
+    back = spec("switch", 180, 60, 1)
+    fired = []
+    for _ in range(30):
+        w.drive(np.array([0.0, 0.1, 0.1]), np.array([0.0, 0.1, 0.1]))
+        w.step()
+        fired.append(w.sense([back])[0, 0])
+    assert w.forward_speed()[0] < -0.01
+    assert fired[-1] == 1.0
+
+
+def test_scenario_overrides_and_subsets():
+    w = posed((38.5, 10, 0), (10, 10, 0), extra=FLAT + "sensors:\n  infrared0: {range: 3}\n")
+    s = spec("infrared")
+    assert w.resolve_specs([s])[0].range == 3
+    full = w.sense([s])
+    assert full[0, 0] == pytest.approx(1 - 1.0 / 3)
+    assert w.sense([s], robots=np.array([1]))[0].tolist() == full[0, 1:].tolist()
+
+
+def test_noise_comes_from_the_seeded_rng():
+    s = [spec("motion", noise=0.5)]
+    a = posed((10, 10, 0)).sense(s)
+    b = posed((10, 10, 0)).sense(s)
+    assert a.tolist() == b.tolist() and a[0, 0] != 0.0
+    many = World(parse_scenario("arena: {size: 30}\nrobots: 300\nnoise: 0.2\n"), np.random.default_rng(1))
+    readings = many.sense([spec("motion")])[0]
+    assert 0.17 < readings.std() < 0.23
+
+
+def test_unknown_kind_is_a_netlist_error():
+    with pytest.raises(NetlistError, match="no 'laser' sensor"):
+        posed((10, 10, 0)).sense([SensorSpec("x", "laser")])
+
+
+def random_specs(rng: np.random.Generator, n: int) -> list[SensorSpec]:
+    kinds = ["infrared", "sonar", "robot", "acoustic", "light", "switch", "motion"]
+    out = []
+    for k in range(n):
+        fov = float(rng.choice([360.0, rng.uniform(1, 359), rng.uniform(5, 90)]))
+        out.append(
+            SensorSpec(f"s{k}", kinds[k % len(kinds)], float(rng.uniform(-180, 180)), fov, float(rng.uniform(0.3, 6)))
+        )
+    return out
+
+
+@pytest.mark.parametrize("n_robots, size", [(30, 16), (90, 20)])  # all-pairs and grid paths
+def test_fast_sensing_matches_pymunk_queries(n_robots, size):
+    scenario = parse_scenario(f"arena: {{size: {size}}}\nrobots: {n_robots}\nambient: {{variation: 0.1}}\n")
+    fast = World(scenario, np.random.default_rng(4))
+    ref = World(scenario, np.random.default_rng(4), sensing="reference")
+    rng = np.random.default_rng(9)
+    specs = random_specs(rng, 21)
+    seen = np.zeros(len(specs))
+    worst = 0.0
+    for tick in range(40):
+        a, b = fast.sense(specs), ref.sense(specs)
+        worst = max(worst, float(np.abs(a - b).max()))
+        seen += (a != 0).sum(axis=1)
+        speeds = rng.choice([0.0, 0.05, 0.1, -0.05], size=(2, n_robots))
+        for w in (fast, ref):
+            w.drive(speeds[0], speeds[1])
+            w.step()
+    assert worst < 1e-9, worst
+    assert (seen > 0).all()  # every sensor read something during the run
+    assert fast.collisions == ref.collisions > 0
