@@ -20,6 +20,7 @@ stays under a minute).  Sections report progress with :func:`progress`
 
 from __future__ import annotations
 
+import importlib
 import platform
 import sys
 import time
@@ -242,9 +243,19 @@ def _target(value: float, bound: float, sense: str) -> dict:
     return {"value": value, "bound": bound, "met": value >= bound if sense == ">=" else value <= bound}
 
 
+def _later(module: str, function: str) -> Section:
+    """A section defined in a module that itself imports this one (no import cycle)."""
+
+    def section(quick: bool) -> dict:
+        return getattr(importlib.import_module(module), function)(quick)
+
+    return section
+
+
 #: Every section, in report order.  Other engineers append their sections here.
 SECTIONS: list[tuple[str, Section]] = [
     ("evaluator", evaluator_section),
+    ("simulation", _later("logicbots.simbench", "simulation_bench")),
 ]
 
 
