@@ -22,8 +22,8 @@ AGF = ROOT / "netlists" / "avoid_goal_find.net"
 
 GOLDEN_AGF = """\
 robot avoid_goal_find
-sensor ir_l = infrared(30, fov=30, range=1.5)
-sensor ir_r = infrared(-30, fov=30, range=1.5)
+sensor ir_l = infrared(15, fov=30, range=1.5)
+sensor ir_r = infrared(-15, fov=30, range=1.5)
 sensor photo_l = light(30, fov=60, range=6)
 sensor photo_r = light(-30, fov=60, range=6)
 sensor pushed = switch(180, fov=90, range=1)
@@ -114,8 +114,8 @@ def test_golden_lower_of_avoid_goal_find():
 def test_avoid_goal_find_declares_the_hardware_robot():
     n = load_netlist(AGF)
     assert [(s.name, s.kind, s.direction, s.fov, s.range) for s in n.sensors] == [
-        ("ir_l", "infrared", 30.0, 30.0, 1.5),
-        ("ir_r", "infrared", -30.0, 30.0, 1.5),
+        ("ir_l", "infrared", 15.0, 30.0, 1.5),
+        ("ir_r", "infrared", -15.0, 30.0, 1.5),
         ("photo_l", "light", 30.0, 60.0, 6.0),
         ("photo_r", "light", -30.0, 60.0, 6.0),
         ("pushed", "switch", 180.0, 90.0, 1.0),
