@@ -1,0 +1,135 @@
+"""``logicbots export-pal`` and ``logicbots verify-jedec``: PAL/GAL files and their proof.
+
+Thin wrappers over :func:`logicbots.pal.export.export_netlist` and
+:func:`logicbots.pal.verify.verify`.  With no netlist, ``export-pal``
+regenerates the committed five-robot build: ``netlists/avoid_goal_find.net``
+into ``pal/`` (one chip per robot, the five identical).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ..errors import FitError
+from ..pal.devices import DEVICES
+from ..pal.export import FORMATS, export_netlist
+from ..pal.fit import parse_pins
+from ..pal.jedec import read_jedec
+from ..pal.verify import pin_map_from_notes, verify
+
+#: The repository root (an editable install keeps netlists/ and pal/ beside the package).
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_NETLIST = ROOT / "netlists" / "avoid_goal_find.net"
+DEFAULT_OUT = ROOT / "pal"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    ex = sub.add_parser(
+        "export-pal",
+        help="fit a netlist on a PAL/GAL and write JEDEC, GALasm, CUPL, PALASM and a wiring sheet",
+        description=(
+            "Collapse the netlist's digital part to one sum of products per output pin, "
+            "minimise it, fit it on the device (pins from the netlist's pal line, --pins, "
+            "or automatic) and write NAME.jed, NAME.pld (GALasm), NAME.cupl.pld, NAME.pds "
+            "(PALASM) and NAME.pinout.md. A design that does not fit is refused with the "
+            "numbers. With no NETLIST: regenerate pal/ from netlists/avoid_goal_find.net."
+        ),
+    )
+    ex.add_argument("netlist", metavar="NETLIST", nargs="?", help="a .net file (default: the five-robot build)")
+    ex.add_argument("--device", choices=sorted(DEVICES), type=str.upper,
+                    help="target chip (default: the netlist's pal line, else GAL16V8)")
+    ex.add_argument("--format", default=",".join(FORMATS),
+                    help=f"comma-separated subset of {','.join(FORMATS)} (default: all)")
+    ex.add_argument("-o", "--output", metavar="DIR",
+                    help="output directory (default: pal/ without NETLIST, else the current directory)")
+    ex.add_argument("--pins", metavar="NAME=PIN,...", default="", help="pin assignments, overriding the pal line")
+    ex.add_argument("--method", choices=("auto", "exact", "heuristic"), default="auto",
+                    help="minimiser: exact (Quine-McCluskey + branch and bound), heuristic (espresso-style), "
+                         "auto (exact up to 8 variables)")
+    ex.add_argument("--explain", action="store_true", help="print why this mode, polarity and pins were chosen")
+    ex.add_argument("--json", action="store_true", help="print one JSON object (files, pins, terms)")
+    ex.set_defaults(run=run_export)
+
+    ver = sub.add_parser(
+        "verify-jedec",
+        help="prove a JEDEC file computes what a netlist computes (fuse-level simulation)",
+        description=(
+            "Read FILE.jed (both checksums checked), simulate the chip from its fuses and "
+            "compare it with NETLIST on every combination of inputs, random bits and register "
+            "states (and, with registers, on seeded random sequences from power-up). Pins come "
+            "from the file's N PIN notes, or --pins. Exit 0 when they agree, else print a "
+            "counterexample and exit 1."
+        ),
+    )
+    ver.add_argument("jedec", metavar="FILE.jed")
+    ver.add_argument("netlist", metavar="NETLIST")
+    ver.add_argument("--device", choices=sorted(DEVICES), type=str.upper, help="device (default: from the notes / QF)")
+    ver.add_argument("--pins", metavar="NAME=PIN,...", default="", help="signal pins, when the file has no notes")
+    ver.add_argument("--seed", type=int, default=0, help="seed of the random register sequences")
+    ver.add_argument("--json", action="store_true", help="print one JSON object")
+    ver.set_defaults(run=run_verify)
+
+
+def _load(path: str):
+    from ..lang import load_netlist
+
+    return load_netlist(path)
+
+
+def run_export(args: argparse.Namespace) -> int:
+    path = args.netlist or str(DEFAULT_NETLIST)
+    out = Path(args.output) if args.output else (DEFAULT_OUT if args.netlist is None else Path("."))
+    netlist = _load(path)
+    formats = tuple(f.strip() for f in args.format.split(",") if f.strip())
+    result = export_netlist(netlist, args.device, formats, parse_pins(args.pins), args.method)
+    out.mkdir(parents=True, exist_ok=True)
+    for name, data in result.files.items():
+        (out / name).write_bytes(data)
+    fit = result.fit
+    if args.json:
+        print(json.dumps({
+            "netlist": netlist.name,
+            "device": fit.device.name,
+            "mode": fit.mode,
+            "directory": str(out),
+            "files": sorted(result.files),
+            "skipped": list(result.skipped),
+            "pins": {u.signal: u.pin for u in fit.pins},
+            "terms": {c.signal: len(c.products) for c in fit.cells if c.role in ("comb", "reg")},
+            "explain": list(fit.explain),
+        }, indent=2))
+        return 0
+    mode = f" ({fit.mode} mode)" if fit.mode else ""
+    print(f"{netlist.name}: {fit.device.name}{mode}, wrote {len(result.files)} files to {out}/")
+    for name in sorted(result.files):
+        print(f"  {name}")
+    for s in result.skipped:
+        print(f"  skipped {s}")
+    if args.explain:
+        print("why:")
+        for line in fit.explain:
+            print(f"  {line}")
+    return 0
+
+
+def run_verify(args: argparse.Namespace) -> int:
+    path = Path(args.jedec)
+    try:
+        data = path.read_bytes()
+    except OSError as err:
+        raise FitError(f"{path}: {err.strerror}") from None
+    jed = read_jedec(data, str(path))
+    netlist = _load(args.netlist)
+    pm = pin_map_from_notes(jed)
+    if args.pins:
+        pm = type(pm)(parse_pins(args.pins), pm.inverted, pm.device)
+    verdict = verify(jed, netlist, pm, args.device, seed=args.seed)
+    if args.json:
+        print(json.dumps({"ok": verdict.ok, "checked": verdict.checked, "message": verdict.message}))
+    else:
+        print(f"{path}: {'OK' if verdict.ok else 'MISMATCH'}: {verdict.message}",
+              file=sys.stdout if verdict.ok else sys.stderr)
+    return 0 if verdict.ok else 1

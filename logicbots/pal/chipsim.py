@@ -1,0 +1,220 @@
+"""A fuse-level simulator of the three chips, vectorised over many lanes.
+
+Why: the fitter, the fuse-map builder and the JEDEC writer could share a
+mistake; this module knows nothing of them.  It reads only a fuse array and
+the device's physical layout (:mod:`.devices`) and computes what the pins do:
+AND array (a row is TRUE when every connected column is 1; fuse 0 =
+connected), the OR of each cell's product rows, XOR polarity, OLMC modes,
+output enables, registers and feedback.  ``verify-jedec`` holds it against
+the netlist.
+
+Cell behaviour (Q = register content; Q = 0 after power-up):
+
+* GAL16V8 simple (SYN=1 AC0=0): AC1=0 combinational output of 8 rows, always
+  driven; AC1=1 input (output off).  pin = sum if XOR=1 else NOT sum.
+* GAL16V8 complex (SYN=1 AC0=1): row 0 enables, 7 product rows.
+* GAL16V8 registered (SYN=0 AC0=1): AC1=0 register of 8 rows, D = pin value
+  to be (XOR=1: D-path inverted, pin = /Q = sum at the clock), driven while
+  /OE (pin 11) is low, feedback /Q; AC1=1 as complex.  PTD=0 removes a row.
+* GAL22V10: row 0 of each cell enables; S1=1 combinational (pin = sum if S0),
+  S1=0 registered (Q = sum at the clock; pin = Q if S0 else /Q; feedback /Q);
+  row 0 of the array is the reset (applied with the clock here: the simulator
+  has no sub-tick timing), row 131 the synchronous preset.
+* PAL16L8: row 0 enables, pin = NOT sum.
+
+Feedback through combinational outputs is settled by iteration (an
+oscillating fuse map is reported as unsettled lanes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import JedecError
+from .devices import (
+    G16_AC0,
+    G16_AC1,
+    G16_PTD,
+    G16_SYN,
+    G16_XOR,
+    G22_AR_ROW,
+    G22_S,
+    G22_SP_ROW,
+    GAL16V8,
+    GAL22V10,
+    PAL16L8,
+    Device,
+    columns,
+    g16_index,
+    g22_index,
+)
+
+
+@dataclass(frozen=True)
+class CellConfig:
+    pin: int
+    kind: str  # "comb", "reg" or "input"
+    rows: tuple[int, ...]  # product rows (enable row excluded)
+    enable_row: int | None  # None: always driven (or /OE for 16V8 registers)
+    xor: int  # 1: pin = sum (active high)
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One evaluation: pin values, which pins the chip drives, next register state."""
+
+    values: dict[int, np.ndarray]  # every cell pin (bool, lanes)
+    driven: dict[int, np.ndarray]
+    next_q: dict[int, np.ndarray]  # registered pins → Q after the clock
+    settled: np.ndarray  # False where combinational feedback kept changing
+
+
+class Chip:
+    """A device programmed with a fuse array."""
+
+    def __init__(self, device: Device, fuses: np.ndarray) -> None:
+        fuses = np.asarray(fuses, dtype=np.uint8)
+        if fuses.shape != (device.n_fuses,):
+            raise JedecError(f"{device.name} has {device.n_fuses} fuses, got {fuses.size}")
+        self.device = device
+        self.fuses = fuses
+        n_logic = device.n_rows * device.n_cols
+        self.connected = (fuses[:n_logic] == 0).reshape(device.n_rows, device.n_cols)
+        self.row_enabled = np.ones(device.n_rows, dtype=bool)
+        self.mode: str | None = None
+        if device is GAL16V8:
+            syn, ac0 = int(fuses[G16_SYN]), int(fuses[G16_AC0])
+            modes = {(1, 0): "simple", (1, 1): "complex", (0, 1): "registered"}
+            if (syn, ac0) not in modes:
+                raise JedecError(f"GAL16V8 architecture bits SYN={syn} AC0={ac0} select no mode")
+            self.mode = modes[(syn, ac0)]
+            self.row_enabled = fuses[G16_PTD : G16_PTD + 64] == 1
+        self.cols = columns(device, self.mode)
+        self.cells = tuple(self._decode(c.pin) for c in device.cells)
+
+    def _decode(self, pin: int) -> CellConfig:
+        dev, f = self.device, self.fuses
+        block = dev.cell(pin)
+        rows = tuple(range(block.first_row, block.first_row + block.rows))
+        if dev is GAL16V8:
+            k = g16_index(pin)
+            xor, ac1 = int(f[G16_XOR + k]), int(f[G16_AC1 + k])
+            if self.mode == "simple":
+                return CellConfig(pin, "input" if ac1 else "comb", rows, None, xor)
+            if self.mode == "registered" and not ac1:
+                return CellConfig(pin, "reg", rows, None, xor)
+            return CellConfig(pin, "comb", rows[1:], rows[0], xor)
+        if dev is GAL22V10:
+            k = g22_index(pin)
+            s0, s1 = int(f[G22_S + 2 * k]), int(f[G22_S + 2 * k + 1])
+            return CellConfig(pin, "comb" if s1 else "reg", rows[1:], rows[0], s0)
+        return CellConfig(pin, "comb", rows[1:], rows[0], 0)
+
+    @property
+    def registered_pins(self) -> tuple[int, ...]:
+        return tuple(c.pin for c in self.cells if c.kind == "reg")
+
+    def powerup(self, lanes: int) -> dict[int, np.ndarray]:
+        """Register contents after power-up: Q = 0."""
+        return {p: np.zeros(lanes, dtype=bool) for p in self.registered_pins}
+
+    def register_pin(self, cell: CellConfig, q: np.ndarray) -> np.ndarray:
+        """The pin value a register drives."""
+        if self.device is GAL16V8:
+            return ~q  # output buffer inverts: pin = /Q
+        return q if cell.xor else ~q
+
+    def q_for_pin(self, pin: int, value: np.ndarray) -> np.ndarray:
+        """The register content that makes a registered pin read ``value``."""
+        cell = next(c for c in self.cells if c.pin == pin)
+        return ~value if (self.device is GAL16V8 or not cell.xor) else value.copy()
+
+    def evaluate(self, inputs: dict[int, np.ndarray], q: dict[int, np.ndarray]) -> Tick:
+        """Pins and next register state for external pin values ``inputs`` and contents ``q``.
+
+        ``inputs`` maps pin → bool array (lanes); an output pin that is not
+        driven reads its ``inputs`` entry (0 if none).  /OE (pin 11 on a
+        registered GAL16V8) is taken from ``inputs`` too, low when absent.
+        """
+        lanes = len(next(iter(inputs.values()))) if inputs else len(next(iter(q.values()), np.zeros(1)))
+        dev = self.device
+        zeros = np.zeros(lanes, dtype=bool)
+        pins: dict[int, np.ndarray] = {p: np.asarray(v, dtype=bool) for p, v in inputs.items()}
+        feedback_q: dict[int, np.ndarray] = {}
+        values: dict[int, np.ndarray] = {}
+        driven: dict[int, np.ndarray] = {}
+        oe = ~pins.get(dev.oe_pin, zeros) if (dev is GAL16V8 and self.mode == "registered") else None
+        for cell in self.cells:
+            if cell.kind == "reg":
+                out = self.register_pin(cell, q[cell.pin])
+                en = oe
+                feedback_q[cell.pin] = ~q[cell.pin]  # feedback is /Q on both GALs
+                if en is None:  # 22V10: enable row, decided below
+                    continue
+                values[cell.pin] = np.where(en, out, pins.get(cell.pin, zeros))
+                driven[cell.pin] = en.copy()
+        settled = np.ones(lanes, dtype=bool)
+        prev = None
+        for _ in range(len(self.cells) + 2):
+            colvals = self._columns(pins, values, feedback_q, zeros, lanes)
+            rows = self._rows(colvals)
+            for cell in self.cells:
+                if cell.kind == "input":
+                    values[cell.pin] = pins.get(cell.pin, zeros)
+                    driven[cell.pin] = zeros
+                    continue
+                if cell.kind == "reg" and oe is not None:
+                    continue
+                en = rows[cell.enable_row] if cell.enable_row is not None else ~zeros
+                if cell.kind == "reg":
+                    out = self.register_pin(cell, q[cell.pin])
+                else:
+                    s = np.any(rows[list(cell.rows)], axis=0)
+                    out = s if cell.xor else ~s
+                    if dev is PAL16L8:
+                        out = ~s
+                values[cell.pin] = np.where(en, out, pins.get(cell.pin, zeros))
+                driven[cell.pin] = en
+            snapshot = np.stack([values[c.pin] for c in self.cells])
+            if prev is not None and np.array_equal(snapshot, prev):
+                break
+            prev = snapshot
+        else:
+            settled = np.all(snapshot == prev, axis=0)
+        colvals = self._columns(pins, values, feedback_q, zeros, lanes)
+        rows = self._rows(colvals)
+        next_q: dict[int, np.ndarray] = {}
+        for cell in self.cells:
+            if cell.kind != "reg":
+                continue
+            s = np.any(rows[list(cell.rows)], axis=0)
+            if dev is GAL16V8:
+                d = ~s if cell.xor else s  # so that pin = /Q = sum when XOR = 1
+            else:
+                d = s
+                d = np.where(rows[G22_SP_ROW], True, d)
+            next_q[cell.pin] = d
+        if dev is GAL22V10 and next_q:
+            reset = rows[G22_AR_ROW]
+            next_q = {p: np.where(reset, False, d) for p, d in next_q.items()}
+        return Tick(values, driven, next_q, settled)
+
+    def _columns(self, pins, values, feedback_q, zeros, lanes) -> np.ndarray:
+        colvals = np.zeros((self.device.n_cols, lanes), dtype=bool)
+        for pin, col in self.cols.items():
+            if pin in feedback_q:
+                v = feedback_q[pin]
+            elif pin in values:
+                v = values[pin]
+            else:
+                v = pins.get(pin, zeros)
+            colvals[col] = v
+            colvals[col + 1] = ~v
+        return colvals
+
+    def _rows(self, colvals: np.ndarray) -> np.ndarray:
+        """(rows, lanes): TRUE where every connected column is 1 (and the row is enabled)."""
+        zeros_hit = self.connected.astype(np.int32) @ (~colvals).astype(np.int32)
+        return (zeros_hit == 0) & self.row_enabled[:, None]

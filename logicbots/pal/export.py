@@ -1,0 +1,91 @@
+"""Netlist → fitted chip → the files a person burns and wires.
+
+One call, :func:`export_netlist`, so the CLI, the tests and the committed
+``pal/`` directory all go through the same road: collapse, minimise, fit,
+fuse map, then the JEDEC file, the GALasm / CUPL / PALASM sources and the
+wiring sheet.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import FitError
+from ..ir import Netlist
+from .collapse import collapse
+from .fit import Fit, fit, minimise_design
+from .fusemap import fuses as fuse_map
+from .jedec import write_jedec
+from .writers import write_cupl, write_galasm, write_palasm, write_pinout
+
+FORMATS = ("jedec", "galasm", "cupl", "palasm")
+DEFAULT_DEVICE = "GAL16V8"
+
+
+@dataclass(frozen=True)
+class Export:
+    fit: Fit
+    fuses: np.ndarray
+    files: dict[str, bytes]  # file name → contents
+    skipped: tuple[str, ...]  # formats not written, with the reason
+
+
+def export_netlist(
+    netlist: Netlist,
+    device: str | None = None,
+    formats: tuple[str, ...] = FORMATS,
+    pins: dict[str, int] | None = None,
+    method: str = "auto",
+) -> Export:
+    """Fit ``netlist`` on ``device`` (default: its ``pal`` line's, else GAL16V8) and render files."""
+    for f in formats:
+        if f not in FORMATS:
+            raise FitError(f"unknown format '{f}' (choose from {', '.join(FORMATS)})")
+    block = netlist.pins
+    device = (device or (block.device if block else DEFAULT_DEVICE)).upper()
+    design = collapse(netlist)
+    covers = minimise_design(design, method)
+    pin_block = (block.device, dict(block.pins)) if block else None
+    fitted = fit(design, device, pins, pin_block, covers, pin_block_loc=block.loc if block else None)
+    fz = fuse_map(fitted)
+    base = netlist.name
+    files: dict[str, bytes] = {}
+    skipped: list[str] = []
+    if "jedec" in formats:
+        files[f"{base}.jed"] = write_jedec(fitted.device, fz, jedec_header(fitted), jedec_notes(fitted))
+    if "galasm" in formats:
+        if fitted.device.name == "PAL16L8":
+            if formats != FORMATS:
+                raise FitError("GALasm does not assemble for the PAL16L8; use --format cupl or palasm")
+            skipped.append("galasm (GALasm has no PAL16L8)")
+        else:
+            files[f"{base}.pld"] = write_galasm(fitted).encode()
+    if "cupl" in formats:
+        files[f"{base}.cupl.pld"] = write_cupl(fitted).encode()
+    if "palasm" in formats:
+        files[f"{base}.pds"] = write_palasm(fitted).encode()
+    files[f"{base}.pinout.md"] = write_pinout(fitted, fz, f"{base}.jed").encode()
+    return Export(fitted, fz, files, tuple(skipped))
+
+
+def jedec_header(fitted: Fit) -> str:
+    mode = f" ({fitted.mode} mode)" if fitted.mode else ""
+    return (f"logicbots export-pal: {fitted.design.name} on {fitted.device.name}{mode}\n"
+            f"Fuse map as GALasm 2.1 assembles {fitted.design.name}.pld")
+
+
+def jedec_notes(fitted: Fit) -> list[str]:
+    """The N fields: netlist, device, and every pin (read back by verify-jedec)."""
+    d = fitted.design
+    notes = [f"NETLIST {d.name} {d.source_file}", f"DEVICE {fitted.device.name}"
+             + (f" MODE {fitted.mode.upper()}" if fitted.mode else "")]
+    for u in fitted.pins:
+        role = {"input": "INPUT", "rand": "RANDOM", "output": "OUTPUT", "register": "REGISTER"}[u.role]
+        notes.append(f"PIN {u.pin} {u.signal} {role}" + (" INVERTED" if u.inverted else ""))
+    if d.registers:
+        notes.append(f"PIN {fitted.device.clock_pin} CLOCK")
+        if fitted.mode == "registered":
+            notes.append(f"PIN {fitted.device.oe_pin} /OE TIE-LOW")
+    return notes

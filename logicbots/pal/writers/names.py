@@ -1,0 +1,58 @@
+"""Chip-level signal names every PAL tool accepts.
+
+GALasm reads a pin name as up to 8 letters and digits, so ``left.1`` or
+``photo_l`` cannot be written as they are.  One mapping is used by every
+writer (and quoted in each file), so the three source files and the wiring
+sheet name the same pin the same way.
+"""
+
+from __future__ import annotations
+
+import re
+
+from ..fit import Fit
+
+#: Names GALasm reserves in a pin list or equation.
+RESERVED = {"NC", "GND", "VCC", "AR", "SP", "DESCRIPTION"}
+MAX_LEN = 8
+
+
+def chip_names(fit: Fit) -> dict[str, str]:
+    """Netlist signal name → chip name (alphanumeric, at most 8 characters, unique)."""
+    out: dict[str, str] = {}
+    used: set[str] = {"CLK", "OE"}
+    for use in fit.pins:
+        base = re.sub(r"[^A-Za-z0-9]", "", use.signal) or "sig"
+        base = base[:MAX_LEN]
+        name = base
+        k = 1
+        while name.upper() in RESERVED or name.upper() in {u.upper() for u in used}:
+            suffix = str(k)
+            name = base[: MAX_LEN - len(suffix)] + suffix
+            k += 1
+        used.add(name)
+        out[use.signal] = name
+    return out
+
+
+def pin_names(fit: Fit) -> dict[int, str]:
+    """Pin number → name for every package pin (``NC``, ``GND``, ``VCC``, ``CLK``, ``OE``)."""
+    dev = fit.device
+    names = chip_names(fit)
+    out = {p: "NC" for p in range(1, dev.n_pins + 1)}
+    out[dev.gnd_pin] = "GND"
+    out[dev.vcc_pin] = "VCC"
+    if fit.design.registers:
+        out[dev.clock_pin] = "CLK"
+        if fit.mode == "registered":
+            out[dev.oe_pin] = "OE"
+    for use in fit.pins:
+        out[use.pin] = names[use.signal]
+    return out
+
+
+def product_text(product, names: dict[int, str], and_op: str, not_op: str, true: str) -> str:
+    """One product in a tool's syntax (``true`` for the empty product)."""
+    if not product:
+        return true
+    return f" {and_op} ".join(("" if pos else not_op) + names[pin] for pin, pos in product)
