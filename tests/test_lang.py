@@ -479,3 +479,43 @@ def test_names_may_be_used_before_they_are_defined():
 def test_bom_and_crlf_are_accepted():
     n = parse_netlist("\ufeffrobot r\r\nsensor s = switch(ahead) > 0.5\r\noutput o = s\r\n")
     assert n.name == "r" and n.outputs[0].name == "o"
+
+
+README = ROOT / "netlists" / "README.md"
+
+
+def readme_blocks() -> list[str]:
+    import re
+
+    return re.findall(r"```\n(.*?)```", README.read_text(), re.S)
+
+
+def test_readme_examples_are_real():
+    blocks = readme_blocks()
+    full = [b for b in blocks if b.startswith("robot ")]
+    assert full, "the README shows a complete robot"
+    for b in full:
+        parse_netlist(b, "README.md")
+    # the stagnation timer snippet, completed with a motion sensor
+    stagnation = next(b for b in blocks if b.startswith("counter stall   @tick"))
+    n = parse_netlist(
+        "robot s\nsensor speed = motion()\nwire moving = speed > 0.01\n" + stagnation
+        + "motor left = unstick.left\nmotor right = unstick.right\n"
+    )
+    assert len(n.dff_nets) == 6 + 5
+    # the lowered suppressor and counter shown are what `lower` prints
+    agf = lower_text(load_netlist(AGF)).splitlines()
+    shown = next(b for b in blocks if b.startswith("wire $28 = not(avoid.active)"))
+    assert all(line in agf for line in shown.splitlines())
+    counter = lower_text(parse_netlist(
+        "robot c\nsensor speed = motion()\nwire moving = speed > 0.01\n"
+        "counter stall @tick : count ~moving, reset moving, limit 2\noutput stuck = stall.done\n"
+    )).splitlines()
+    shown = next(b for b in blocks if b.startswith("reg stall.0 @tick"))
+    assert [line.split("#")[0].rstrip() for line in shown.splitlines()] == counter[2:-1]
+    # the error example is what the compiler says
+    err = next(b for b in blocks if b.startswith("avoid.net:"))
+    src = "robot avoid\nsensor ir_l = infrared(left) < 0.05\nwire obst_l = ~ir_l\nbehavior avoid\n  active = obst_l | obst_lft\n  left = fast\nend\n"
+    with pytest.raises(Exception) as info:
+        parse_netlist(src, "avoid.net")
+    assert info.value.render() == err.rstrip("\n")
