@@ -22,57 +22,60 @@ AGF = ROOT / "netlists" / "avoid_goal_find.net"
 
 GOLDEN_AGF = """\
 robot avoid_goal_find
-sensor ir_l = infrared(15, fov=30, range=1.5)
-sensor ir_r = infrared(-15, fov=30, range=1.5)
-sensor photo_l = light(30, fov=60, range=6)
-sensor photo_r = light(-30, fov=60, range=6)
+sensor ir_l = infrared(45, fov=60, range=1.5)
+sensor ir_r = infrared(-45, fov=60, range=1.5)
+sensor photo_l = light(25, fov=30, range=6, noise=0.05)
+sensor photo_r = light(-25, fov=30, range=6, noise=0.05)
 sensor pushed = switch(180, fov=90, range=1)
 wire ir_l = ir_l < 0.05
 wire ir_r = ir_r < 0.05
-wire lit_l = photo_l > 0.35
-wire lit_r = photo_r > 0.35
+wire lit_l = photo_l > 0.3
+wire lit_r = photo_r > 0.3
 wire amb_l = photo_l > 0.2
 wire amb_r = photo_r > 0.2
 wire pushed = pushed > 0.5
-wire obst_l = not(ir_l)
-wire obst_r = not(ir_r)
+wire $7 = not(ir_l)
+wire $8 = not(lit_l)
+wire obst_l = and($7, $8)
+wire $10 = not(ir_r)
+wire $11 = not(lit_r)
+wire obst_r = and($10, $11)
 wire avoid.active = or(obst_l, obst_r, pushed)
-wire $10 = 1
-wire avoid.left.1 = mux(pushed, $10, obst_l)
+wire $14 = 1
+wire avoid.left.1 = mux(pushed, $14, obst_l)
 wire avoid.left.0 = buf(pushed)
-wire $13 = 0
-wire avoid.right.1 = mux(pushed, $13, obst_r)
-wire avoid.right.0 = 0
+wire $17 = 0
+wire $18 = mux(obst_r, obst_l, $17)
+wire $19 = 0
+wire avoid.right.1 = mux(pushed, $19, obst_r)
+wire $21 = 0
+wire avoid.right.0 = mux(pushed, $21, $18)
 wire goal.active = or(lit_l, lit_r)
 wire goal.left.0 = 0
 wire goal.right.0 = 0
 wire find.active = 1
-wire $20 = not(amb_r)
-wire $21 = and(amb_l, $20)
-wire find.left.0 = not($21)
-wire find.left.1 = 0
-wire $24 = not(amb_l)
-wire $25 = and(amb_r, $24)
-wire find.right.0 = not($25)
-wire find.right.1 = 0
-wire $28 = not(avoid.active)
-wire $29 = not(goal.active)
-wire $30 = and(avoid.active, avoid.left.1)
-wire $31 = and($28, goal.active, lit_r)
-wire $32 = and($28, $29, find.left.1)
-wire drive.left.1 = or($30, $31, $32)
-wire $34 = and(avoid.active, avoid.left.0)
-wire $35 = and($28, goal.active, goal.left.0)
-wire $36 = and($28, $29, find.left.0)
-wire drive.left.0 = or($34, $35, $36)
-wire $38 = and(avoid.active, avoid.right.1)
-wire $39 = and($28, goal.active, lit_l)
-wire $40 = and($28, $29, find.right.1)
-wire drive.right.1 = or($38, $39, $40)
-wire $42 = and(avoid.active, avoid.right.0)
-wire $43 = and($28, goal.active, goal.right.0)
-wire $44 = and($28, $29, find.right.0)
-wire drive.right.0 = or($42, $43, $44)
+wire find.left.0 = not(amb_r)
+wire find.left.1 = buf(amb_r)
+wire find.right.0 = not(amb_l)
+wire find.right.1 = buf(amb_l)
+wire $31 = not(avoid.active)
+wire $32 = not(goal.active)
+wire $33 = and(avoid.active, avoid.left.1)
+wire $34 = and($31, goal.active, lit_r)
+wire $35 = and($31, $32, find.left.1)
+wire drive.left.1 = or($33, $34, $35)
+wire $37 = and(avoid.active, avoid.left.0)
+wire $38 = and($31, goal.active, goal.left.0)
+wire $39 = and($31, $32, find.left.0)
+wire drive.left.0 = or($37, $38, $39)
+wire $41 = and(avoid.active, avoid.right.1)
+wire $42 = and($31, goal.active, lit_l)
+wire $43 = and($31, $32, find.right.1)
+wire drive.right.1 = or($41, $42, $43)
+wire $45 = and(avoid.active, avoid.right.0)
+wire $46 = and($31, goal.active, goal.right.0)
+wire $47 = and($31, $32, find.right.0)
+wire drive.right.0 = or($45, $46, $47)
 wire drive.active = or(avoid.active, goal.active, find.active)
 behavior avoid
   active = avoid.active
@@ -114,17 +117,17 @@ def test_golden_lower_of_avoid_goal_find():
 def test_avoid_goal_find_declares_the_hardware_robot():
     n = load_netlist(AGF)
     assert [(s.name, s.kind, s.direction, s.fov, s.range) for s in n.sensors] == [
-        ("ir_l", "infrared", 15.0, 30.0, 1.5),
-        ("ir_r", "infrared", -15.0, 30.0, 1.5),
-        ("photo_l", "light", 30.0, 60.0, 6.0),
-        ("photo_r", "light", -30.0, 60.0, 6.0),
+        ("ir_l", "infrared", 45.0, 60.0, 1.5),
+        ("ir_r", "infrared", -45.0, 60.0, 1.5),
+        ("photo_l", "light", 25.0, 30.0, 6.0),
+        ("photo_r", "light", -25.0, 30.0, 6.0),
         ("pushed", "switch", 180.0, 90.0, 1.0),
     ]
     assert [(i.name, i.sensor, i.compare, i.threshold) for i in n.inputs] == [
         ("ir_l", "ir_l", "<", 0.05),
         ("ir_r", "ir_r", "<", 0.05),
-        ("lit_l", "photo_l", ">", 0.35),
-        ("lit_r", "photo_r", ">", 0.35),
+        ("lit_l", "photo_l", ">", 0.3),
+        ("lit_r", "photo_r", ">", 0.3),
         ("amb_l", "photo_l", ">", 0.2),
         ("amb_r", "photo_r", ">", 0.2),
         ("pushed", "pushed", ">", 0.5),
@@ -147,14 +150,16 @@ CLEAR = dict(ir_l=1, ir_r=1)  # IR bits are logic low on reflection
     "bits, left, right",
     [
         (dict(CLEAR), "slow forward", "slow forward"),  # find: dark, creep forward
-        (dict(CLEAR, amb_l=1), "stop", "slow forward"),  # find: brighter left, turn left
-        (dict(CLEAR, amb_l=1, amb_r=1), "slow forward", "slow forward"),
+        (dict(CLEAR, amb_l=1), "slow forward", "fast forward"),  # find: brighter left, veer left
+        (dict(CLEAR, amb_l=1, amb_r=1), "fast forward", "fast forward"),  # find: bright, run
         (dict(CLEAR, lit_l=1, lit_r=1, amb_l=1, amb_r=1), "fast forward", "fast forward"),  # goal ahead
         (dict(CLEAR, lit_l=1, amb_l=1, amb_r=1), "stop", "fast forward"),  # goal left: turn left
         (dict(CLEAR, lit_r=1, amb_l=1, amb_r=1), "fast forward", "stop"),  # goal right: turn right
-        (dict(ir_l=0, ir_r=1, lit_l=1, amb_l=1), "fast forward", "stop"),  # obstacle left beats goal
-        (dict(ir_l=1, ir_r=0, lit_r=1), "stop", "fast forward"),  # obstacle right: turn left
+        (dict(ir_l=0, ir_r=1, lit_r=1, amb_r=1), "fast forward", "stop"),  # obstacle left beats goal
+        (dict(ir_l=1, ir_r=0, lit_l=1), "stop", "fast forward"),  # obstacle right: turn left
+        (dict(ir_l=0, ir_r=0), "fast forward", "reverse"),  # wall head on: spin right
         (dict(ir_l=0, ir_r=0, lit_l=1, lit_r=1), "fast forward", "fast forward"),  # box head on: push
+        (dict(ir_l=0, ir_r=1, lit_l=1), "stop", "fast forward"),  # the lit box is no obstacle
         (dict(CLEAR, pushed=1, lit_l=1, lit_r=1), "reverse", "stop"),  # pushed back: turn away
         (dict(ir_l=0, ir_r=0, pushed=1), "reverse", "stop"),
     ],
