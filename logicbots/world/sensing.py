@@ -54,14 +54,15 @@ AMBIENT_WAVES = 8
 
 @dataclass(frozen=True)
 class ContactSet:
-    """Contacts after the last step: robot index and world angle toward the contact."""
+    """Contacts after the last step: robot index and unit vector toward the contact."""
 
     robot: np.ndarray
-    angle: np.ndarray
+    nx: np.ndarray
+    ny: np.ndarray
 
     @classmethod
     def empty(cls) -> "ContactSet":
-        return cls(np.zeros(0, np.int64), np.zeros(0))
+        return cls(np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
 
 
 @dataclass(frozen=True)
@@ -154,11 +155,6 @@ def resolve_specs(specs: Sequence[SensorSpec], scenario: Scenario) -> tuple[Sens
 # ---------------------------------------------------------------- geometry
 
 
-def wrap(a: np.ndarray) -> np.ndarray:
-    """Angles to [-pi, pi)."""
-    return (a + math.pi) % (2 * math.pi) - math.pi
-
-
 def cone_of(spec: SensorSpec) -> tuple[float, float]:
     """(axis offset from the heading, half-width), radians."""
     return math.radians(spec.direction), math.radians(min(spec.fov, 360.0)) / 2
@@ -170,19 +166,35 @@ def proximity(t: np.ndarray, rng: np.ndarray | float) -> np.ndarray:
     return np.where(gap <= rng, 1.0 - gap / rng, 0.0)
 
 
-def discs_in_cones(dist: np.ndarray, bearing: np.ndarray, axis: np.ndarray, half: np.ndarray) -> np.ndarray:
-    """Apex-to-nearest-point distance of discs (radius 0.5) inside cones; inf if unseen.
+# Cones are handled without angles: a cone is its axis unit vector (ax, ay)
+# and cos/sin of its half-width (ch, sh); a direction d is inside when
+# d·axis >= |d| ch.  The edge rays are the axis turned by ±half.
 
-    A disc's nearest point lies along its centre direction: if that is in
-    the cone the answer is ``dist - r``; otherwise only the nearer edge ray
-    (``beta`` beyond the edge) can cut it, at ``dist cos(beta) - sqrt(r² - (dist sin(beta))²)``.
-    Arrays broadcast; a full cone (half >= pi) always sees the centre.
+
+def edges(ax: np.ndarray, ay: np.ndarray, ch: np.ndarray, sh: np.ndarray):
+    """Unit vectors of a cone's two edge rays: axis turned by -half and by +half."""
+    return (ax * ch + ay * sh, ay * ch - ax * sh), (ax * ch - ay * sh, ay * ch + ax * sh)
+
+
+def discs_in_cones(
+    dx: np.ndarray, dy: np.ndarray, ax: np.ndarray, ay: np.ndarray, ch: np.ndarray, sh: np.ndarray
+) -> np.ndarray:
+    """Apex-to-nearest-point distance of discs (radius 0.5, centre offset (dx, dy)) inside cones; inf if unseen.
+
+    A disc's nearest point lies along its centre direction: if that is in the
+    cone the answer is ``dist - r``; otherwise only the nearer edge ray, at
+    ``beta`` from the centre direction, can cut it, at
+    ``dist cos(beta) - sqrt(r² - (dist sin(beta))²)``.
     """
-    beta = np.abs(wrap(bearing - axis)) - half
-    sb = dist * np.sin(beta)
-    cut = (beta < math.pi / 2) & (np.abs(sb) <= RADIUS)
-    along = dist * np.cos(beta) - np.sqrt(np.maximum(RADIUS * RADIUS - sb * sb, 0.0))
-    return np.where(beta <= 0, dist - RADIUS, np.where(cut, along, np.inf))
+    dist = np.hypot(dx, dy)
+    along_axis = dx * ax + dy * ay  # dist cos(off)
+    across = np.abs(dx * ay - dy * ax)  # dist sin(off), off in [0, pi]
+    inside = along_axis >= dist * ch
+    cos_beta = along_axis * ch + across * sh  # dist cos(off - half)
+    sin_beta = across * ch - along_axis * sh  # dist sin(off - half)
+    cut = (cos_beta > 0) & (sin_beta <= RADIUS)
+    along = cos_beta - np.sqrt(np.maximum(RADIUS * RADIUS - sin_beta * sin_beta, 0.0))
+    return np.where(inside, dist - RADIUS, np.where(cut, along, np.inf))
 
 
 def ray_box(ox: np.ndarray, oy: np.ndarray, ux: np.ndarray, uy: np.ndarray, h: float) -> np.ndarray:
@@ -197,13 +209,16 @@ def ray_box(ox: np.ndarray, oy: np.ndarray, ux: np.ndarray, uy: np.ndarray, h: f
 def box_in_cones(
     px: np.ndarray,
     py: np.ndarray,
-    axis: np.ndarray,
-    half: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    ch: np.ndarray,
+    ce: np.ndarray,
+    sh: np.ndarray,
     centre: np.ndarray,
     angle: float,
     size: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Distance from apexes (px, py) (C,) to the box's nearest point in cones ``axis`` (B, C), and that point.
+    """Distance from apexes (px, py) (C,) to the box's nearest point in cones (B, C), and that point.
 
     The nearest point overall (a clamp in the box frame) if it is in the
     cone, else the nearer first hit of the two edge rays.
@@ -214,32 +229,43 @@ def box_in_cones(
     h = size / 2
     vx, vy = np.clip(ox, -h, h) - ox, np.clip(oy, -h, h) - oy
     dist = np.hypot(vx, vy)
-    seen = (dist == 0) | (np.abs(wrap(np.arctan2(vy, vx) + angle - axis)) <= half)
+    wx, wy = ca * vx - sa * vy, sa * vx + ca * vy  # nearest point, world frame, from the apex
+    seen = (dist == 0) | (wx * ax + wy * ay >= dist * ch)
     t = np.where(seen, dist, np.inf)
-    qx = np.broadcast_to(px + ca * vx - sa * vy, axis.shape)
-    qy = np.broadcast_to(py + sa * vx + ca * vy, axis.shape)
-    for edge in (axis - half, axis + half):
-        ce, se = np.cos(edge), np.sin(edge)
-        te = ray_box(ox, oy, ca * ce + sa * se, ca * se - sa * ce, h)
+    qx = np.broadcast_to(px + wx, ax.shape)
+    qy = np.broadcast_to(py + wy, ax.shape)
+    for ex, ey in edges(ax, ay, ce, sh):
+        te = ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, h)
         closer = te < t
         if closer.any():
             t = np.where(closer, te, t)
             reach = np.where(closer, te, 0.0)
-            qx = np.where(closer, px + reach * ce, qx)
-            qy = np.where(closer, py + reach * se, qy)
+            qx = np.where(closer, px + reach * ex, qx)
+            qy = np.where(closer, py + reach * ey, qy)
     return t, qx, qy
 
 
-#: Outward normal angles of the walls' inner faces x = 0, x = size, y = 0, y = size.
-WALL_NORMALS = np.array([math.pi, 0.0, -math.pi / 2, math.pi / 2])[:, None, None]
+def walls_in_cones(
+    px: np.ndarray,
+    py: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    ch: np.ndarray,
+    ce: np.ndarray,
+    sh: np.ndarray,
+    size: float,
+) -> np.ndarray:
+    """Distance from apexes (px, py) (C,) to the nearest point of the walls' inner faces inside cones (B, C).
 
-
-def walls_in_cones(px: np.ndarray, py: np.ndarray, axis: np.ndarray, half: np.ndarray, size: float) -> np.ndarray:
-    """Distance from apexes (px, py) (C,) to the nearest wall point inside cones ``axis`` (B, C)."""
+    Each wall is a half-plane with outward normal ±x or ±y: seen straight on
+    (distance ``d``) when its normal is in the cone, else along an edge ray
+    ``e`` at ``d / (e·n)``.
+    """
     d = np.stack([px, size - px, py, size - py])[:, None, :]  # (4, 1, C)
-    t = np.where(np.abs(wrap(WALL_NORMALS - axis)) <= half, d, np.inf)
-    for edge in (axis - half, axis + half):
-        c = np.cos(edge - WALL_NORMALS)
+    facing = np.stack([-ax, ax, -ay, ay])  # n·axis per wall
+    t = np.where(facing >= ch, d, np.inf)
+    for ex, ey in edges(ax, ay, ce, sh):
+        c = np.stack([-ex, ex, -ey, ey])
         t = np.minimum(t, np.where(c > 1e-12, d / c, np.inf))
     return t.min(axis=0)
 
@@ -268,8 +294,8 @@ class Grid:
         ij = self._ij(points)
         return ij[:, 0] * self.n + ij[:, 1]
 
-    def near(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Pairs (query index, robot index) with centre distance <= radius, sorted by query."""
+    def near(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Pairs (query index, robot index, dx, dy) with centre distance <= radius, sorted by query."""
         reach = int(math.ceil(radius / self.cell))
         span = np.arange(-reach, reach + 1)
         ij = self._ij(points)
@@ -277,20 +303,22 @@ class Grid:
         cy = ij[:, 1, None, None] + span[None, None, :]
         inside = (cx >= 0) & (cx < self.n) & (cy >= 0) & (cy < self.n)
         cid = (np.clip(cx, 0, self.n - 1) * self.n + np.clip(cy, 0, self.n - 1)).reshape(len(points), -1)
-        cnt = np.where(inside.reshape(len(points), -1), self.counts[cid], 0).ravel()
+        cnt = np.where(inside.reshape(len(points), -1), self.counts[cid], 0)
+        per_query = cnt.sum(axis=1)
+        cnt = cnt.ravel()
         lo = self.starts[cid].ravel()
-        total = int(cnt.sum())
-        qi = np.repeat(np.arange(len(points)), cnt.reshape(len(points), -1).sum(axis=1))
+        total = int(per_query.sum())
+        qi = np.repeat(np.arange(len(points)), per_query)
         slot = np.repeat(lo - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)
         j = self.order[slot]
-        d = self.positions[j] - points[qi]
-        keep = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] <= radius * radius
-        return qi[keep], j[keep]
+        dx = self.positions[j, 0] - points[qi, 0]
+        dy = self.positions[j, 1] - points[qi, 1]
+        keep = dx * dx + dy * dy <= radius * radius
+        return qi[keep], j[keep], dx[keep], dy[keep]
 
 
 # ---------------------------------------------------------------- sensing
 
-#: Below this many robots, all pairs are cheaper than a grid.
 ALL_PAIRS_BELOW = 48
 
 
@@ -313,6 +341,9 @@ class Plan:
     box_rows: np.ndarray  # obstacle rows, then light rows
     obstacle_in_robot_rows: np.ndarray  # position of each obstacle row within robot_rows
     noise: tuple[tuple[int, float], ...]  # (row, sigma) from the specs' ``noise`` option
+    cos_half: np.ndarray  # (S, 1) in-cone threshold; -2 for a full circle, so every direction is inside
+    cos_edge: np.ndarray  # (S, 1) true cos(half), for turning the axis onto the edge rays
+    sin_half: np.ndarray  # (S, 1)
 
     @classmethod
     def of(cls, specs: Sequence[SensorSpec]) -> "Plan":
@@ -345,24 +376,26 @@ class Plan:
             box_rows=np.concatenate([obstacle_rows, light_rows]),
             obstacle_in_robot_rows=np.searchsorted(robot_rows, obstacle_rows),
             noise=tuple((k, float(dict(s.options)["noise"])) for k, s in enumerate(specs) if "noise" in dict(s.options)),
+            cos_half=np.array([[-2.0 if c[1] >= math.pi else math.cos(c[1])] for c in cones]).reshape(-1, 1),
+            cos_edge=np.array([[math.cos(c[1])] for c in cones]).reshape(-1, 1),
+            sin_half=np.array([[math.sin(c[1])] for c in cones]).reshape(-1, 1),
         )
 
 
 def _pairs(
     x: np.ndarray, y: np.ndarray, px: np.ndarray, py: np.ndarray, idx: np.ndarray, reach: float, grid: "Grid | None"
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Other robots within ``reach`` of each query: (query index, robot index, dx, dy), sorted by query."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Other robots within ``reach`` of each query: (query index, dx, dy), sorted by query."""
     if grid is None:
         dx = x[None, :] - px[:, None]
         dy = y[None, :] - py[:, None]
         close = dx * dx + dy * dy <= reach * reach
         close[np.arange(len(idx)), idx] = False
         qi, j = np.nonzero(close)
-        return qi, j, dx[qi, j], dy[qi, j]
-    qi, j = grid.near(np.stack([px, py], axis=1), reach)
+        return qi, dx[qi, j], dy[qi, j]
+    qi, j, dx, dy = grid.near(np.stack([px, py], axis=1), reach)
     other = j != idx[qi]
-    qi, j = qi[other], j[other]
-    return qi, j, x[j] - px[qi], y[j] - py[qi]
+    return qi[other], dx[other], dy[other]
 
 
 def _segments(qi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -385,9 +418,9 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
     n_all = len(truth.positions)
     x, y = truth.positions[:, 0], truth.positions[:, 1]
     px, py = x[idx], y[idx]
-    heading = truth.headings[idx]
-    axis = heading[None, :] + plan.off[:, None]
-    half = plan.half[:, None]
+    axis = truth.headings[idx][None, :] + plan.off[:, None]
+    ax, ay = np.cos(axis), np.sin(axis)
+    ch, ce, sh = plan.cos_half, plan.cos_edge, plan.sin_half
     grid = None
     if n_all >= ALL_PAIRS_BELOW and (len(plan.robot_rows) or len(plan.light_rows)):
         reach = float(plan.range[plan.robot_rows].max()) + 2 * RADIUS if len(plan.robot_rows) else 2.0
@@ -398,9 +431,9 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
     nearest = np.full((len(rows), n_q), np.inf)
     if len(rows) and n_all > 1:
         reach = float(plan.range[rows].max()) + 2 * RADIUS
-        qi, _, dx, dy = _pairs(x, y, px, py, idx, reach, grid)
+        qi, dx, dy = _pairs(x, y, px, py, idx, reach, grid)
         if len(qi):
-            tp = discs_in_cones(np.hypot(dx, dy), np.arctan2(dy, dx), axis[rows][:, qi], half[rows])
+            tp = discs_in_cones(dx, dy, ax[rows][:, qi], ay[rows][:, qi], ch[rows], sh[rows])
             starts, who = _segments(qi)
             if plan.acoustic.any():
                 loud = np.add.reduceat(proximity(tp, plan.range[rows][:, None]), starts, axis=1)
@@ -417,7 +450,16 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
         near_box = np.flatnonzero(dcx * dcx + dcy * dcy <= far * far)
         if len(near_box):
             box = (near_box,) + box_in_cones(
-                px[near_box], py[near_box], axis[box_rows][:, near_box], half[box_rows], bc, truth.box_angle, truth.box_size
+                px[near_box],
+                py[near_box],
+                ax[box_rows][:, near_box],
+                ay[box_rows][:, near_box],
+                ch[box_rows],
+                ce[box_rows],
+                sh[box_rows],
+                bc,
+                truth.box_angle,
+                truth.box_size,
             )
 
     # Walls and the box join the robots for obstacle sensors.
@@ -432,18 +474,21 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
         edge = np.minimum(np.minimum(px, size - px), np.minimum(py, size - py))
         near_wall = np.flatnonzero(edge <= reach)
         if len(near_wall):
-            tw = walls_in_cones(px[near_wall], py[near_wall], axis[obst][:, near_wall], half[obst], size)
+            tw = walls_in_cones(
+                px[near_wall], py[near_wall], ax[obst][:, near_wall], ay[obst][:, near_wall], ch[obst], ce[obst], sh[obst], size
+            )
             nearest[at[:, None], near_wall] = np.minimum(nearest[at][:, near_wall], tw)
     if len(rows):
         mins = ~plan.acoustic
         out[rows[mins]] = proximity(nearest[mins], plan.range[rows[mins]][:, None])
 
     if len(plan.light_rows):
-        _light(plan, out, px, py, axis, idx, truth, ambient, grid, box)
+        _light(plan, out, px, py, ax, ay, idx, truth, ambient, grid, box)
     if len(plan.switch_rows):
-        _switch(plan, out, idx, heading, truth)
+        _switch(plan, out, idx, ax, ay, truth)
     if len(plan.motion_rows):
         v = truth.velocities[idx]
+        heading = truth.headings[idx]
         out[plan.motion_rows] = (v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)) * truth.dt
     return out
 
@@ -453,7 +498,8 @@ def _light(
     out: np.ndarray,
     px: np.ndarray,
     py: np.ndarray,
-    axis: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
     idx: np.ndarray,
     truth: GroundTruth,
     ambient: Ambient,
@@ -461,8 +507,7 @@ def _light(
     box: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None,
 ) -> None:
     rows = plan.light_rows
-    la = axis[rows]
-    out[rows] = ambient.at_xy(px + RADIUS * np.cos(la), py + RADIUS * np.sin(la))
+    out[rows] = ambient.at_xy(px + RADIUS * ax[rows], py + RADIUS * ay[rows])
     if box is None:
         return
     near_box, bt, bx, by = box
@@ -473,21 +518,21 @@ def _light(
     if len(r_lit) == 0:
         return
     who = near_box[c_lit]  # query index of each lit reading
-    ax, ay = px[who], py[who]
-    sx, sy = qx[r_lit, c_lit] - ax, qy[r_lit, c_lit] - ay
+    sx0, sy0 = px[who], py[who]
+    sx, sy = qx[r_lit, c_lit] - sx0, qy[r_lit, c_lit] - sy0
     n_all = len(truth.positions)
     if n_all > 1:
         length2 = np.maximum(sx * sx + sy * sy, 1e-300)
-        x, y = truth.positions[:, 0], truth.positions[:, 1]
         if grid is None:
             qi = np.repeat(np.arange(len(who)), n_all)
             j = np.tile(np.arange(n_all), len(who))
+            cx, cy = truth.positions[j, 0] - sx0[qi], truth.positions[j, 1] - sy0[qi]
         else:
-            mid = np.stack([ax + sx / 2, ay + sy / 2], axis=1)
-            qi, j = grid.near(mid, float(np.sqrt(length2.max())) / 2 + RADIUS)
+            mid = np.stack([sx0 + sx / 2, sy0 + sy / 2], axis=1)
+            qi, j, cx, cy = grid.near(mid, float(np.sqrt(length2.max())) / 2 + RADIUS)
+            cx, cy = cx + sx[qi] / 2, cy + sy[qi] / 2  # offsets from the segment's start
         other = j != idx[who[qi]]
-        qi, j = qi[other], j[other]
-        cx, cy = x[j] - ax[qi], y[j] - ay[qi]
+        qi, cx, cy = qi[other], cx[other], cy[other]
         s = np.clip((cx * sx[qi] + cy * sy[qi]) / length2[qi], 0.0, 1.0)
         mx, my = cx - s * sx[qi], cy - s * sy[qi]
         blocks = mx * mx + my * my < RADIUS * RADIUS
@@ -497,7 +542,7 @@ def _light(
     out[rows[r_lit], who] += truth.box_light * proximity(tl[r_lit, c_lit], rng[r_lit, 0])
 
 
-def _switch(plan: Plan, out: np.ndarray, idx: np.ndarray, heading: np.ndarray, truth: GroundTruth) -> None:
+def _switch(plan: Plan, out: np.ndarray, idx: np.ndarray, ax: np.ndarray, ay: np.ndarray, truth: GroundTruth) -> None:
     rows = plan.switch_rows
     n_q = len(idx)
     c = truth.contacts
@@ -506,14 +551,14 @@ def _switch(plan: Plan, out: np.ndarray, idx: np.ndarray, heading: np.ndarray, t
         where[idx] = np.arange(n_q)
         slot = where[c.robot]
         mine = slot >= 0
-        slot, angle = slot[mine], c.angle[mine]
-        axis = heading[slot][None, :] + plan.off[rows][:, None]
-        hit = np.abs(wrap(angle[None, :] - axis)) <= plan.half[rows][:, None]
+        slot, nx, ny = slot[mine], c.nx[mine], c.ny[mine]
+        hit = nx * ax[rows][:, slot] + ny * ay[rows][:, slot] >= plan.cos_half[rows]
         r, k = np.nonzero(hit)
         flat = np.bincount(r * n_q + slot[k], minlength=len(rows) * n_q)
         out[rows] = (flat.reshape(len(rows), n_q) > 0).astype(np.float64)
     if plan.switch_back.any():
         v = truth.velocities[idx]
+        heading = truth.headings[idx]
         forward = (v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)) * truth.dt
         for k in np.flatnonzero(plan.switch_back):
             pushed = forward < np.minimum(0.0, truth.command[idx]) - plan.switch_threshold[k]

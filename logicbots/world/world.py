@@ -315,7 +315,7 @@ class World:
         side_a, side_b = a < n, b < n
         robot = np.concatenate([a[side_a], b[side_b]])
         direction = np.concatenate([normal[side_a], -normal[side_b]])
-        self.contacts = ContactSet(robot, np.arctan2(direction[:, 1], direction[:, 0]))
+        self.contacts = ContactSet(robot, direction[:, 0].copy(), direction[:, 1].copy())
         keys = np.unique(np.minimum(a, b) * (n + 2) + np.maximum(a, b))
         if len(self._pairs_prev):
             self.collisions += int(np.count_nonzero(~np.isin(keys, self._pairs_prev, assume_unique=True)))
