@@ -19,7 +19,7 @@ reference interpreter instead (the naive baseline of ``logicbots bench``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
@@ -43,11 +43,12 @@ class Thresholders:
     def of(cls, netlist: Netlist) -> "Thresholders":
         row = {s.name: k for k, s in enumerate(netlist.sensors)}
         sensor = np.array([row[i.sensor] for i in netlist.inputs], dtype=np.intp)
-        threshold = np.array([[i.threshold] for i in netlist.inputs], dtype=np.float64)
-        greater = np.array([[i.compare == ">"] for i in netlist.inputs], dtype=bool)
+        threshold = np.array([i.threshold for i in netlist.inputs], dtype=np.float64)
+        greater = np.array([i.compare == ">" for i in netlist.inputs], dtype=bool)
         return cls(sensor, threshold.reshape(-1, 1), greater.reshape(-1, 1))
 
     def __call__(self, readings: np.ndarray) -> np.ndarray:
+        """Input bits ``(n_inputs, n)`` from readings ``(n_sensors, n)``."""
         r = readings[self.sensor]
         return np.where(self.greater, r > self.threshold, r < self.threshold)
 
@@ -117,7 +118,12 @@ class Controller:
 
 @dataclass
 class TickRecord:
-    """What happened to every robot in one tick (for traces, VCD and --step)."""
+    """What every robot sensed and decided in one tick (for traces, VCD and --step).
+
+    The lists hold one array per controller, in ``Simulation.controllers``
+    order — a group with no robots gets arrays with zero columns — so
+    ``zip(sim.controllers, record.readings)`` always pairs them up.
+    """
 
     tick: int
     readings: list[np.ndarray]  # per controller (n_sensors, n)
@@ -125,6 +131,11 @@ class TickRecord:
     probes: list[np.ndarray]  # per controller (n_probes, n)
     left: np.ndarray  # (N,) motor codes
     right: np.ndarray
+
+
+#: Below this box displacement (diameters, the summary's printed precision)
+#: "steps per diameter" is not reported: physics jitter is not progress.
+MIN_DISPLACEMENT = 0.01
 
 
 @dataclass
@@ -140,11 +151,9 @@ class RunSummary:
     netlists: list[str]
     steps_per_diameter: float | None = None
     finished_at: int | None = None
-    box_path: list[tuple[float, float]] = field(default_factory=list, repr=False)
 
     def as_dict(self) -> dict:
-        d = {k: v for k, v in self.__dict__.items() if k != "box_path"}
-        return d
+        return dict(self.__dict__)
 
 
 class Simulation:
@@ -184,15 +193,16 @@ class Simulation:
         """Sense, think, act, step: one tick for every robot."""
         readings, bits, probes = [], [], []
         for c in self.controllers:
-            if len(c.robots) == 0:
-                continue
-            r = self.world.sense(c.netlist.sensors, c.robots)
-            b = c.thresholders(r)
-            rand = draw_random_bits(c.netlist, self.rng, len(c.robots))
-            out, pr = c.step(b, rand)
-            left, right = c.motor_codes(out)
-            self._left[c.robots] = left
-            self._right[c.robots] = right
+            if len(c.robots):
+                r = self.world.sense(c.netlist.sensors, c.robots)
+                b = c.thresholders(r)
+                rand = draw_random_bits(c.netlist, self.rng, len(c.robots))
+                out, pr = c.step(b, rand)
+                self._left[c.robots], self._right[c.robots] = c.motor_codes(out)
+            else:
+                r = np.zeros((len(c.netlist.sensors), 0))
+                b = np.zeros((len(c.netlist.inputs), 0), dtype=bool)
+                pr = np.zeros((len(c.probe_nets), 0), dtype=bool)
             readings.append(r)
             bits.append(b)
             probes.append(pr)
@@ -220,6 +230,7 @@ class Simulation:
         return self.world.tick
 
     def summary(self, seed: int) -> RunSummary:
+        """The run so far, for the seed it was started with."""
         w = self.world
         disp = w.box_displacement
         return RunSummary(
@@ -230,7 +241,6 @@ class Simulation:
             robots=w.n_robots,
             collisions=w.collisions,
             netlists=[c.netlist.name for c in self.controllers],
-            steps_per_diameter=round(w.tick / disp, 3) if disp > 1e-9 else None,
+            steps_per_diameter=round(w.tick / disp, 3) if disp >= MIN_DISPLACEMENT else None,
             finished_at=w.tick if w.finished else None,
-            box_path=list(w.box_path),
         )

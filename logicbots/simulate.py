@@ -8,6 +8,7 @@ capture) lives here.
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import replace
 from pathlib import Path
@@ -33,21 +34,21 @@ def load_population(
 ) -> list[Netlist]:
     """One netlist per robot group: the group's own, or the command line's.
 
-    A group's ``netlist`` path is relative to the scenario file's folder.
+    ``load_scenario`` has already resolved a group's ``netlist:`` against the
+    scenario file's folder; each file is read once however many groups name it.
     """
-    base = Path(scenario.source).parent if scenario.source not in ("", "<default>") else Path()
     cache: dict[str, Netlist] = {}
     out = []
     for group in scenario.robots:
-        if group.netlist is None:
-            if netlist_path is None:
-                raise LogicbotsError(
-                    "a robot group has no netlist: give one on the command line "
-                    "or as 'netlist:' in the scenario"
-                )
-            path = str(netlist_path)
+        if group.netlist is not None:
+            path = group.netlist
+        elif netlist_path is not None:
+            path = os.fspath(netlist_path)
         else:
-            path = str(base / group.netlist)
+            raise LogicbotsError(
+                "a robot group has no netlist: give one on the command line "
+                "or as 'netlist:' in the scenario"
+            )
         if path not in cache:
             cache[path] = load_netlist(path)
         out.append(cache[path])
@@ -73,15 +74,16 @@ def prepare(
         if steps < 0:
             raise LogicbotsError(f"--steps must be >= 0, got {steps}")
         scenario = replace(scenario, steps=steps)
+    if seed is not None and seed < 0:
+        raise LogicbotsError(f"--seed must be >= 0, got {seed}")
+    if vcd_robot is not None and not 0 <= vcd_robot < scenario.n_robots:
+        raise LogicbotsError(
+            f"--robot {vcd_robot} is out of range: the run has {scenario.n_robots} robots"
+            + (f" (0..{scenario.n_robots - 1})" if scenario.n_robots else "")
+        )
     netlists = load_population(scenario, netlist_path)
     seed = draw_seed() if seed is None else seed
-    probes = None
-    if vcd_robot is not None:
-        if not 0 <= vcd_robot < scenario.n_robots:
-            raise LogicbotsError(
-                f"--robot {vcd_robot} is out of range: the run has {scenario.n_robots} robots (0..{scenario.n_robots - 1})"
-            )
-        probes = [vcd_nets(nl) for nl in netlists]
+    probes = None if vcd_robot is None else [vcd_nets(nl) for nl in netlists]
     sim = Simulation(
         scenario,
         netlists,
@@ -101,13 +103,17 @@ def vcd_nets(netlist: Netlist) -> tuple[int, ...]:
 
 
 def driving_behavior(sim: Simulation, record: TickRecord) -> list[str]:
-    """Per robot, the highest-priority active behaviour (netlist declaration order
-    is the priority order of its behaviours, highest first, when it has a chain)."""
+    """Per robot, the first active behaviour in its netlist's declaration order ("-": none).
+
+    The Netlist IR records behaviours in declaration order but not the order
+    of a ``suppress`` chain, so this is the behaviour that drives the robot
+    only when the behaviours are declared highest priority first (as in
+    ``netlists/avoid_goal_find.net``).
+    """
     names = ["-"] * sim.world.n_robots
     for c, probes in zip(sim.controllers, record.probes):
-        behaviors = c.netlist.behaviors
         for lane, robot in enumerate(c.robots):
-            for k, b in enumerate(behaviors):
+            for k, b in enumerate(c.netlist.behaviors):
                 if probes[k, lane]:
                     names[robot] = b.name
                     break
@@ -115,17 +121,23 @@ def driving_behavior(sim: Simulation, record: TickRecord) -> list[str]:
 
 
 class TraceWriter:
-    """``--trace``: one JSON object a line per tick with every robot's state."""
+    """``--trace``: one JSON object a line per tick with every robot's state.
+
+    A line for tick ``t`` holds what each robot sensed at ``t`` (analog
+    readings, thresholded input bits, active behaviours), the motor commands
+    it chose, and the poses (x, y, heading in radians) and box centre those
+    commands led to at the end of the tick.  Floats are rounded to 9 digits so
+    the text is a stable fingerprint of a run.
+    """
 
     def __init__(self, sim: Simulation, out: IO[str]) -> None:
         self.sim = sim
         self.out = out
 
     def __call__(self, record: TickRecord) -> None:
-        sim = self.sim
-        snap = sim.world.snapshot()
-        robots: list[dict] = [{} for _ in range(sim.world.n_robots)]
-        for c, r, b, p in zip(sim.controllers, record.readings, record.bits, record.probes):
+        world = self.sim.world
+        robots: list[dict] = [{} for _ in range(world.n_robots)]
+        for c, r, b, p in zip(self.sim.controllers, record.readings, record.bits, record.probes):
             nl = c.netlist
             for lane, robot in enumerate(c.robots):
                 robots[robot] = {
@@ -138,41 +150,59 @@ class TraceWriter:
         for robot, d in enumerate(robots):
             d["left"] = MOTOR_COMMANDS[int(record.left[robot])]
             d["right"] = MOTOR_COMMANDS[int(record.right[robot])]
-            x, y = snap.positions[robot]
-            d["pose"] = [round(float(x), 9), round(float(y), 9), round(float(snap.headings[robot]), 9)]
+            x, y = world.positions[robot]
+            d["pose"] = [round(float(x), 9), round(float(y), 9), round(float(world.headings[robot]), 9)]
         line = {
             "tick": record.tick,
-            "box": [round(v, 9) for v in snap.box_position],
+            "box": [round(float(v), 9) for v in world.box_position],
             "robots": robots,
         }
         self.out.write(json.dumps(line, separators=(",", ":")) + "\n")
 
 
 class VcdRecorder:
-    """``--vcd FILE --robot K``: collect one robot's logic signals each tick."""
+    """``--vcd FILE --robot K``: one robot's named logic signals, tick by tick.
+
+    The simulation must probe ``vcd_nets`` of every netlist (``prepare`` does
+    when given ``vcd_robot``).
+    """
 
     def __init__(self, sim: Simulation, robot: int) -> None:
+        if not 0 <= robot < sim.world.n_robots:
+            raise LogicbotsError(f"--robot {robot} is out of range: the run has {sim.world.n_robots} robots")
         self.sim = sim
-        for k, c in enumerate(sim.controllers):
-            hits = np.flatnonzero(c.robots == robot)
-            if len(hits):
-                self.group, self.lane = k, int(hits[0])
-                break
+        self.group = int(sim.world.robot_groups[robot])
         c = sim.controllers[self.group]
+        self.lane = int(np.flatnonzero(c.robots == robot)[0])
         self.netlist = c.netlist
         nets = vcd_nets(c.netlist)
+        row = {net: k for k, net in enumerate(c.probe_nets)}
+        missing = [n for n in nets if n not in row]
+        if missing:
+            raise ValueError("the simulation does not probe the VCD nets: prepare it with vcd_robot")
         self.names = [c.netlist.net_names[n] for n in nets]
-        offset = len(c.behavior_nets)
-        self.rows = list(range(offset, offset + len(nets)))
+        self.rows = np.array([row[n] for n in nets], dtype=np.intp)
         self.values: list[np.ndarray] = []
 
     def __call__(self, record: TickRecord) -> None:
-        group = [i for i, c in enumerate(self.sim.controllers) if len(c.robots)].index(self.group)
-        self.values.append(record.probes[group][self.rows, self.lane].astype(np.uint8))
+        self.values.append(record.probes[self.group][self.rows, self.lane].astype(np.uint8))
 
     def write(self, path: str | os.PathLike) -> None:
+        """The VCD file, one time unit per tick (the tick length where VCD can say it)."""
         values = np.array(self.values, dtype=np.uint8).reshape(len(self.values), len(self.names))
-        write_vcd(path, self.names, values, scope=self.netlist.name)
+        try:
+            write_vcd(path, self.names, values, timescale=vcd_timescale(self.sim.world.dt), scope=self.netlist.name)
+        except OSError as err:
+            raise LogicbotsError(f"cannot write {os.fspath(path)}: {err.strerror}") from None
+
+
+def vcd_timescale(dt: float) -> str:
+    """``dt`` seconds as a VCD timescale (1, 10 or 100 of s..fs); ``"1 ms"`` if none is exact."""
+    for exp, unit in ((0, "s"), (-3, "ms"), (-6, "us"), (-9, "ns"), (-12, "ps"), (-15, "fs")):
+        for mult in (1, 10, 100):
+            if math.isclose(dt, mult * 10.0**exp, rel_tol=1e-9):
+                return f"{mult} {unit}"
+    return "1 ms"
 
 
 def fan_out(callbacks: Sequence[Callable[[TickRecord], None]]) -> Callable[[TickRecord], None]:
@@ -195,4 +225,5 @@ __all__ = [
     "load_population",
     "prepare",
     "vcd_nets",
+    "vcd_timescale",
 ]

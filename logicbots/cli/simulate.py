@@ -4,13 +4,24 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 from contextlib import ExitStack
+from typing import IO, TYPE_CHECKING
 
 from ..errors import LogicbotsError
 from ..ir import MOTOR_COMMANDS
+from ..run import RunSummary, Simulation, TickRecord
 from ..simulate import TraceWriter, VcdRecorder, driving_behavior, fan_out, prepare
 from .progress import Progress
+
+if TYPE_CHECKING:
+    from PIL import Image
+
+#: ``--render`` without ``--every`` keeps at most this many frames (memory).
+MAX_FRAMES = 200
+RENDER_SUFFIXES = (".gif", ".png", ".mp4")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,81 +43,133 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--render", metavar="FILE", help="draw the run: .gif (animation), .png (last frame), .mp4")
     p.add_argument("--fps", type=int, default=20, help="frames per second of --render (default 20)")
-    p.add_argument("--every", type=int, default=2, metavar="K", help="render every K-th tick (default 2)")
+    p.add_argument(
+        "--every", type=int, metavar="K",
+        help=f"render every K-th tick (default: enough for at most {MAX_FRAMES} frames)",
+    )
     p.add_argument("--trace", metavar="FILE", help="write per-tick, per-robot JSON lines")
-    p.add_argument("--vcd", metavar="FILE", help="write one robot's logic signals as VCD (with --robot)")
-    p.add_argument("--robot", type=int, default=0, metavar="K", help="robot for --vcd (default 0)")
+    p.add_argument("--vcd", metavar="FILE", help="write one robot's logic signals as VCD (see --robot)")
+    p.add_argument("--robot", type=int, metavar="K", help="the robot --vcd records (default 0)")
     p.add_argument("--step", action="store_true", help="single-step in the terminal, showing every robot")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.robot is not None and not args.vcd:
+        raise LogicbotsError("--robot chooses the robot for --vcd; give --vcd FILE too")
+    if args.render:
+        _check_render_args(args)
     sim, seed = prepare(
         args.netlist,
         args.scenario,
         robots=args.robots,
         steps=args.steps,
         seed=args.seed,
-        vcd_robot=args.robot if args.vcd else None,
+        vcd_robot=(args.robot or 0) if args.vcd else None,
     )
     callbacks = []
+    film = vcd = None
     with ExitStack() as stack:
         if args.trace:
-            out = stack.enter_context(_open(args.trace))
-            callbacks.append(TraceWriter(sim, out))
-        vcd = VcdRecorder(sim, args.robot) if args.vcd else None
-        if vcd:
+            callbacks.append(TraceWriter(sim, stack.enter_context(_open(args.trace))))
+        if args.vcd:
+            vcd = VcdRecorder(sim, args.robot or 0)
             callbacks.append(vcd)
-        frames = None
         if args.render:
-            from ..world.render import Renderer
-
-            renderer = Renderer(sim.world, [c.netlist.sensors for c in sim.controllers])
-            frames = [renderer.frame()]
-
-            def draw(record, every=max(args.every, 1)):  # noqa: ANN001
-                if sim.world.tick % every == 0 or sim.world.finished:
-                    frames.append(renderer.frame())
-
-            callbacks.append(draw)
+            every = args.every or max(1, math.ceil(sim.scenario.steps / MAX_FRAMES))
+            film = _Film(sim, every, keep_all=not args.render.lower().endswith(".png"))
+            callbacks.append(film)
         if args.step:
             callbacks.append(_Stepper(sim))
-        bar = stack.enter_context(Progress(sim.scenario.steps, "simulate"))
-        callbacks.append(lambda record: bar.update(sim.world.tick))
+        else:
+            bar = stack.enter_context(Progress(sim.scenario.steps, "simulate"))
+            callbacks.append(lambda record: bar.update(sim.world.tick))
         try:
             sim.run(on_tick=fan_out(callbacks))
         except _Quit:
             pass
     if vcd:
         vcd.write(args.vcd)
-    if frames is not None:
-        from ..world.render import save_frames
-
-        save_frames(frames, args.render, fps=args.fps)
+    if film:
+        film.save(args.render, args.fps)
     summary = sim.summary(seed)
-    if args.json:
-        print(json.dumps(summary.as_dict()))
-    else:
-        print(_describe(summary))
+    print(json.dumps(summary.as_dict()) if args.json else describe(summary))
     return 0
 
 
-def _open(path: str):  # noqa: ANN202
+def _check_render_args(args: argparse.Namespace) -> None:
+    """Refuse a --render the run could not save, before spending the run on it."""
+    suffix = os.path.splitext(args.render)[1].lower()
+    if suffix not in RENDER_SUFFIXES:
+        raise LogicbotsError(f"cannot render to '{args.render}': use a .gif, .png or .mp4 file")
+    if args.fps < 1:
+        raise LogicbotsError(f"--fps must be >= 1, got {args.fps}")
+    if args.every is not None and args.every < 1:
+        raise LogicbotsError(f"--every must be >= 1, got {args.every}")
+    if suffix == ".mp4":
+        from ..world.render import mp4_encoder
+
+        if mp4_encoder() is None:
+            raise LogicbotsError(
+                f"cannot write '{args.render}': MP4 needs an encoder (pip install imageio-ffmpeg, "
+                "or install ffmpeg); use a .gif or .png file instead"
+            )
+
+
+def _open(path: str) -> IO[str]:
     try:
         return open(path, "w", encoding="utf-8")
     except OSError as err:
         raise LogicbotsError(f"cannot write {path}: {err.strerror}") from None
 
 
-def _describe(s) -> str:  # noqa: ANN001
+def describe(s: RunSummary) -> str:
+    """The human-readable summary: outcome, box progress, collisions, seed."""
     status = f"finished at step {s.finished_at}" if s.finished else f"not finished after {s.steps} steps"
-    per = f"{s.steps_per_diameter} steps per diameter" if s.steps_per_diameter else "the box did not move"
+    if s.steps_per_diameter is not None:
+        progress = f"{s.steps_per_diameter:g} steps per diameter"
+    else:
+        progress = "no real progress"
     return (
         f"{', '.join(sorted(set(s.netlists)))}: {s.robots} robots, {status}\n"
-        f"box moved {s.box_displacement:.2f} diameters ({per})\n"
+        f"box moved {s.box_displacement:.2f} diameters ({progress})\n"
         f"collisions: {s.collisions}\n"
         f"seed: {s.seed}"
     )
+
+
+class _Film:
+    """``--render``: a frame every ``every`` ticks and at the end (only the end for .png)."""
+
+    def __init__(self, sim: Simulation, every: int, keep_all: bool) -> None:
+        from ..world import render
+
+        self.render = render
+        self.sim = sim
+        self.every = every
+        self.keep_all = keep_all
+        world = sim.world
+        # Cones are drawn when every robot carries the same sensors (render_frame
+        # takes one sensor list for all robots).
+        specs = {world.resolve_specs(c.netlist.sensors) for c in sim.controllers if len(c.robots)}
+        self.specs = specs.pop() if len(specs) == 1 else ()
+        self.frames: list[Image.Image] = [self.frame()] if keep_all else []
+        self._drawn = world.tick if keep_all else -1
+
+    def frame(self) -> Image.Image:
+        w = self.sim.world
+        return self.render.render_frame(w.snapshot(), w.box_path, self.specs, w.robot_groups)
+
+    def __call__(self, record: TickRecord) -> None:
+        tick = self.sim.world.tick
+        if self.keep_all and tick % self.every == 0:
+            self.frames.append(self.frame())
+            self._drawn = tick
+
+    def save(self, path: str, fps: int) -> None:
+        if self._drawn != self.sim.world.tick:
+            self.frames.append(self.frame())
+        self.render.save_animation(self.frames, path, fps)
 
 
 class _Quit(Exception):
@@ -114,32 +177,38 @@ class _Quit(Exception):
 
 
 class _Stepper:
-    """The paper's single-step mode: every robot's readings and its driving behaviour."""
+    """The paper's single-step mode: every robot's readings and its driving behaviour.
 
-    def __init__(self, sim) -> None:  # noqa: ANN001
+    Everything goes to stderr, so stdout keeps only the summary (``--json``).
+    Enter steps one tick, ``c`` runs on to the end, ``q`` (or end of input) stops.
+    """
+
+    def __init__(self, sim: Simulation, stdin: IO[str] | None = None, out: IO[str] | None = None) -> None:
         self.sim = sim
+        self.stdin = stdin or sys.stdin
+        self.out = out or sys.stderr
         self.running = False
 
-    def __call__(self, record) -> None:  # noqa: ANN001
+    def __call__(self, record: TickRecord) -> None:
         if self.running:
             return
         sim = self.sim
         driving = driving_behavior(sim, record)
-        lines = [f"tick {record.tick}   box at ({sim.world.box_position[0]:.2f}, {sim.world.box_position[1]:.2f})"]
+        box = sim.world.box_position
+        lines = [f"tick {record.tick}   box at ({box[0]:.2f}, {box[1]:.2f})"]
         for c, readings in zip(sim.controllers, record.readings):
             names = [s.name for s in c.netlist.sensors]
             for lane, robot in enumerate(c.robots):
                 values = " ".join(f"{n}={readings[k, lane]:.2f}" for k, n in enumerate(names))
                 lines.append(
-                    f"  robot {robot:>3} [{driving[robot]:>8}] L={MOTOR_COMMANDS[int(record.left[robot])]:<12} "
+                    f"  robot {robot:>3} [{driving[robot]:>8}] "
+                    f"L={MOTOR_COMMANDS[int(record.left[robot])]:<12} "
                     f"R={MOTOR_COMMANDS[int(record.right[robot])]:<12} {values}"
                 )
-        print("\n".join(lines), file=sys.stderr)
-        try:
-            answer = input("[enter] step  [c] continue  [q] quit > ").strip().lower()
-        except EOFError:
-            answer = "c"
-        if answer == "q":
+        self.out.write("\n".join(lines) + "\n[enter] step  [c] continue  [q] quit > ")
+        self.out.flush()
+        answer = self.stdin.readline()
+        if not answer or answer.strip().lower() == "q":
             raise _Quit
-        if answer == "c":
+        if answer.strip().lower() == "c":
             self.running = True
