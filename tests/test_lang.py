@@ -509,15 +509,17 @@ def test_readme_examples_are_real():
     )
     assert len(n.dff_nets) == 6 + 5
     # the lowered suppressor and counter shown are what `lower` prints
-    agf = lower_text(load_netlist(AGF)).splitlines()
-    shown = next(b for b in blocks if b.startswith("wire $28 = not(avoid.active)"))
-    assert all(line in agf for line in shown.splitlines())
+    chain = lower_text(parse_netlist(next(b for b in blocks if b.startswith("robot chain")))).splitlines()
+    shown = next(b for b in blocks if b.startswith("wire $9 = not(ir)"))
+    assert all(line in chain for line in shown.splitlines())
     counter = lower_text(parse_netlist(
         "robot c\nsensor speed = motion()\nwire moving = speed > 0.01\n"
         "counter stall @tick : count ~moving, reset moving, limit 2\noutput stuck = stall.done\n"
     )).splitlines()
     shown = next(b for b in blocks if b.startswith("reg stall.0 @tick"))
-    assert [line.split("#")[0].rstrip() for line in shown.splitlines()] == counter[2:-1]
+    assert [line.split("#")[0].rstrip() for line in shown.splitlines()] == [
+        line for line in counter[2:-1] if not line.startswith("wire moving")
+    ]
     # the error example is what the compiler says
     err = next(b for b in blocks if b.startswith("avoid.net:"))
     src = "robot avoid\nsensor ir_l = infrared(left) < 0.05\nwire obst_l = ~ir_l\nbehavior avoid\n  active = obst_l | obst_lft\n  left = fast\nend\n"

@@ -5,33 +5,83 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from logicbots.cli import main
 from logicbots.lang import load_netlist, lower_text
 
 AGF = str(Path(__file__).resolve().parent.parent / "netlists" / "avoid_goal_find.net")
 
+#: A fixed netlist for exact summaries (the shipped one is tuned over time).
+ROBOT = """\
+robot fixed
+sensor ir_l = infrared(left 30, fov=30, range=1.5) < 0.05
+sensor photo = light(ahead, fov=60, range=6)
+sensor speed = motion()
+wire lit = photo > 0.3
+wire moving = speed > 0.01
+wire coin = random(0.5)
+counter stall @tick : count ~moving, reset moving, limit 3
+behavior avoid
+  active = ~ir_l | stall.done
+  left = coin ? fast : reverse
+  right = stop
+end
+behavior goal
+  active = lit
+  left = fast
+  right = fast
+end
+suppress drive : avoid > goal
+motor left = drive.left
+motor right = drive.right
+pal GAL16V8 pins ir_l=2 left.0=19
+"""
 
-def test_check_prints_a_summary(capsys):
-    assert main(["check", AGF]) == 0
+
+@pytest.fixture
+def fixed(tmp_path) -> str:
+    path = tmp_path / "fixed.net"
+    path.write_text(ROBOT)
+    return str(path)
+
+
+def test_check_prints_a_summary(capsys, fixed):
+    assert main(["check", fixed]) == 0
     out, err = capsys.readouterr()
     assert err == ""
     assert out == (
-        f"{AGF}: robot avoid_goal_find is well formed: 5 sensors (ir_l, ir_r, photo_l, "
-        "photo_r, pushed), 7 thresholded inputs (ir_l, ir_r, lit_l, lit_r, amb_l, amb_r, "
-        "pushed), 0 random bits, 0 registers, 47 cells (32 gates), 4 outputs (left.1, "
-        "left.0, right.1, right.0), 3 behaviours (avoid, goal, find); pins assigned for GAL16V8.\n"
+        f"{fixed}: robot fixed is well formed: 3 sensors (ir_l, photo, speed), "
+        "3 thresholded inputs (ir_l, lit, moving), 1 random bit, 2 registers, "
+        "40 cells (27 gates), 4 outputs (left.1, left.0, right.1, right.0), "
+        "2 behaviours (avoid, goal); pins assigned for GAL16V8.\n"
     )
 
 
-def test_check_json(capsys):
-    assert main(["check", "--json", AGF]) == 0
+def test_check_json(capsys, fixed):
+    assert main(["check", "--json", fixed]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["robot"] == "avoid_goal_find"
-    assert data["inputs"] == ["ir_l", "ir_r", "lit_l", "lit_r", "amb_l", "amb_r", "pushed"]
-    assert data["behaviors"] == ["avoid", "goal", "find"]
-    assert data["actuators"] == ["left", "right"]
-    assert (data["cells"], data["gates"], data["registers"], data["random_bits"]) == (47, 32, 0, 0)
-    assert data["pal_device"] == "GAL16V8"
+    assert data == {
+        "robot": "fixed",
+        "source": fixed,
+        "sensors": ["ir_l", "photo", "speed"],
+        "inputs": ["ir_l", "lit", "moving"],
+        "random_bits": 1,
+        "registers": 2,
+        "cells": 40,
+        "gates": 27,
+        "outputs": ["left.1", "left.0", "right.1", "right.0"],
+        "behaviors": ["avoid", "goal"],
+        "actuators": ["left", "right"],
+        "pal_device": "GAL16V8",
+    }
+
+
+def test_check_passes_on_the_shipped_netlist(capsys):
+    assert main(["check", AGF]) == 0
+    out, err = capsys.readouterr()
+    assert out.startswith(f"{AGF}: robot avoid_goal_find is well formed: 5 sensors")
+    assert err == ""
 
 
 def test_lower_prints_lower_text(capsys):

@@ -71,6 +71,10 @@ def _list(items: list[str]) -> str:
     return f" ({', '.join(items)})" if items else ""
 
 
+def _n(count: int, noun: str) -> str:
+    return f"{count} {noun}" + ("" if count == 1 else "s")
+
+
 def run_check(args: argparse.Namespace) -> int:
     from ..lang import load_netlist
 
@@ -82,12 +86,12 @@ def run_check(args: argparse.Namespace) -> int:
     pal = f"; pins assigned for {s['pal_device']}" if s["pal_device"] else ""
     print(
         f"{s['source']}: robot {s['robot']} is well formed: "
-        f"{len(s['sensors'])} sensors{_list(s['sensors'])}, "
-        f"{len(s['inputs'])} thresholded inputs{_list(s['inputs'])}, "
-        f"{s['random_bits']} random bits, {s['registers']} registers, "
-        f"{s['cells']} cells ({s['gates']} gates), "
-        f"{len(s['outputs'])} outputs{_list(s['outputs'])}, "
-        f"{len(s['behaviors'])} behaviours{_list(s['behaviors'])}{pal}."
+        f"{_n(len(s['sensors']), 'sensor')}{_list(s['sensors'])}, "
+        f"{_n(len(s['inputs']), 'thresholded input')}{_list(s['inputs'])}, "
+        f"{_n(s['random_bits'], 'random bit')}, {_n(s['registers'], 'register')}, "
+        f"{_n(s['cells'], 'cell')} ({_n(s['gates'], 'gate')}), "
+        f"{_n(len(s['outputs']), 'output')}{_list(s['outputs'])}, "
+        f"{_n(len(s['behaviors']), 'behaviour')}{_list(s['behaviors'])}{pal}."
     )
     return 0
 
