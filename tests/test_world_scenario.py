@@ -141,3 +141,13 @@ def test_with_robots_splits_groups_in_proportion():
     assert [g.count for g in s.with_robots(8).robots] == [6, 2]
     assert [g.count for g in s.with_robots(5).robots] == [4, 1]
     assert s.with_robots(5).n_robots == 5
+
+
+def test_shipped_default_yaml_is_the_default():
+    from dataclasses import replace
+    from pathlib import Path
+
+    import logicbots.world
+
+    path = Path(logicbots.world.__file__).with_name("default.yaml")
+    assert replace(load_scenario(path), source="<default>") == default_scenario()

@@ -1,0 +1,38 @@
+# The built-in default scenario, written out: the paper's box-pushing world
+# (Kube & Zhang 1993, Fig 6).  `logicbots simulate NETLIST` uses these values
+# when no --scenario is given; a test checks this file equals them.  Copy it
+# as a starting point — every key is optional.  Lengths in robot diameters.
+arena:
+  size: 40            # side of the square arena
+  edges: open         # walls keep robots in; the box can be pushed over the edge
+box:
+  size: 5
+  # position: [20, 20]  # default: the arena's centre
+  angle: 0            # degrees
+  mass: 20
+  friction: 30        # ground friction force: one robot (20) cannot move it, two (40) can
+  light: 1.0          # brightness of the lamp on the box
+ambient:
+  level: 0.2          # uniform ambient light
+  variation: 0.05     # amplitude of the smooth random light field drawn from the seed
+  scale: 12           # its typical wavelength
+robot:
+  mass: 1
+  motor_force: 20     # drive/friction force cap of the wheels
+  axle: 0.5           # wheel track: one wheel at fast turns 0.1/0.5 rad = 11.5 deg per tick
+  friction: 0.5       # surface friction against robots, box and walls
+robots:
+  - count: 5          # random non-overlapping placement and headings from the seed
+speeds:               # wheel speed per motor command, diameters per tick
+  fast: 0.1
+  slow: 0.05
+  reverse: -0.05
+noise: 0.0            # Gaussian sigma added to every sensor reading
+physics:
+  dt: 0.1             # simulated seconds per tick
+  substeps: 1         # pymunk steps per tick
+  iterations: 10      # solver iterations per step
+steps: 1000           # step limit
+stop:
+  box_off_edge: true  # finish when the box's centre leaves the arena
+  box_displacement: null
