@@ -17,7 +17,7 @@ from typing import Sequence
 from ..errors import LogicbotsError
 
 #: Sub-modules of ``logicbots.cli`` that register subcommands, in --help order.
-COMMAND_MODULES: tuple[str, ...] = ("lang", "simulate", "eval", "bench", "pal")
+COMMAND_MODULES: tuple[str, ...] = ("lang", "simulate", "eval", "bench", "pal", "experiment")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,131 @@
+"""``logicbots experiment``: the measured results (box-push sweep, stagnation)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from ..errors import LogicbotsError
+from ..experiment import Grid, netlist_variant, run_grid, write_box_push_report, write_stagnation_report
+from ..world import load_scenario
+from .progress import Progress
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+NETLISTS = (str(ROOT / "netlists" / "avoid_goal_find.net"), str(ROOT / "netlists" / "subsumption.net"))
+STAGNATION = str(ROOT / "scenarios" / "stagnation.yaml")
+
+
+def _ints(text: str) -> tuple[int, ...]:
+    try:
+        out = tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated whole numbers, got {text!r}") from None
+    if not out or min(out) < 1:
+        raise argparse.ArgumentTypeError("robot counts must be >= 1")
+    return out
+
+
+def _common(p: argparse.ArgumentParser, steps: int, seeds: int) -> None:
+    p.add_argument("--seeds", type=int, default=seeds, metavar="N", help=f"trials per cell (default {seeds})")
+    p.add_argument("--steps", type=int, default=steps, metavar="N", help=f"step limit per run (default {steps})")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="base seed of every trial's SeedSequence (default 0)")
+    p.add_argument("--workers", type=int, default=2, metavar="K", help="worker processes (default 2; 1 = in-process)")
+    p.add_argument("-o", "--output", default="docs/results", metavar="DIR", help="report folder (default docs/results)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "experiment",
+        help="measured results: box-push sweep, stagnation",
+        description="Seeded, reproducible experiments; each writes a markdown table (and a plot) to --output.",
+    )
+    esub = p.add_subparsers(dest="experiment", metavar="EXPERIMENT")
+    esub.required = True
+
+    b = esub.add_parser(
+        "box-push",
+        help="finish rate and steps to finish by population and netlist",
+        description=(
+            "For each netlist and robot count run --seeds seeded trials in the default world (or --scenario), "
+            "and write box_push.md (table), box_push.png (plot) and box_push.json to --output."
+        ),
+    )
+    b.add_argument("--robots", type=_ints, default=(5, 7, 9, 11, 13, 15, 17, 19), metavar="N,N,...",
+                   help="robot counts (default 5,7,...,19)")
+    b.add_argument("--netlists", nargs="+", default=list(NETLISTS), metavar="FILE",
+                   help="netlists to compare (default avoid_goal_find.net subsumption.net)")
+    b.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: the paper's world)")
+    b.add_argument("--units-per-diameter", type=float, default=10.0, metavar="U",
+                   help="SimbotCity units per robot diameter for the Fig 6 comparison (default 10)")
+    _common(b, 1000, 20)
+    b.set_defaults(run=run_box_push)
+
+    s = esub.add_parser(
+        "stagnation",
+        help="robots evenly around the box: stagnation monitor off vs on, cycle detector off vs on",
+        description=(
+            "Run subsumption.net (or --netlist) in scenarios/stagnation.yaml with its switch wires "
+            "monitor_on / cycle_on set to 0 or 1, and write stagnation.md and stagnation.json to --output."
+        ),
+    )
+    s.add_argument("--netlist", default=NETLISTS[1], metavar="FILE", help="netlist with the switch wires")
+    s.add_argument("--scenario", default=STAGNATION, metavar="FILE", help="scenario (default scenarios/stagnation.yaml)")
+    _common(s, 1000, 20)
+    s.set_defaults(run=run_stagnation)
+
+
+def _bar(label: str):
+    bar = Progress(1, label)
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done)
+
+    return bar, update
+
+
+def run_box_push(args: argparse.Namespace) -> int:
+    if args.seeds < 1 or args.steps < 1:
+        raise LogicbotsError("--seeds and --steps must be >= 1")
+    grid = Grid(tuple(args.netlists), tuple(args.robots), args.seeds, args.steps, args.seed, args.scenario)
+    bar, update = _bar("box-push")
+    with bar:
+        results = run_grid(grid, workers=args.workers, progress=update)
+    summary = write_box_push_report(results, args.output, grid, args.units_per_diameter)
+    if args.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        print((Path(args.output) / "box_push.md").read_text(encoding="utf-8"))
+        print(f"wrote {os.path.join(args.output, 'box_push.md')}, box_push.png, box_push.json", file=sys.stderr)
+    return 0
+
+
+VARIANTS = (
+    ("monitor off", {"monitor_on": 0, "cycle_on": 0}),
+    ("monitor on", {"monitor_on": 1, "cycle_on": 0}),
+    ("monitor + cycle detector", {"monitor_on": 1, "cycle_on": 1}),
+)
+
+
+def run_stagnation(args: argparse.Namespace) -> int:
+    if args.seeds < 1 or args.steps < 1:
+        raise LogicbotsError("--seeds and --steps must be >= 1")
+    robots = load_scenario(args.scenario).n_robots  # the scenario's own fixed poses
+    with tempfile.TemporaryDirectory(prefix="logicbots-variants-") as tmp:
+        paths = tuple(netlist_variant(args.netlist, sw, tmp) for _, sw in VARIANTS)
+        grid = Grid(paths, (robots,), args.seeds, args.steps, args.seed, args.scenario,
+                    labels=tuple(name for name, _ in VARIANTS), seed_key=Path(args.netlist).name)
+        bar, update = _bar("stagnation")
+        with bar:
+            results = run_grid(grid, workers=args.workers, progress=update)
+    summary = write_stagnation_report(results, args.output, grid)
+    if args.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        print((Path(args.output) / "stagnation.md").read_text(encoding="utf-8"))
+    return 0

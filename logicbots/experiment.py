@@ -1,0 +1,364 @@
+"""Measured box pushing: seeded trials, sweeps over population size, reports.
+
+The unit of work is :func:`run_trial` — one run of one population in one
+world, a plain function of its arguments that returns a plain dict — so a
+local process pool (here), a Dask cluster or a resumable SQLite sweep can all
+call it.  Every trial's seed comes from :func:`trial_seed`, a
+``numpy.random.SeedSequence`` over (base seed, netlist name, robots, trial
+index): the same grid gives the same numbers on any machine and in any order.
+
+Experiments:
+
+* :func:`box_push` — finish fraction and mean steps to finish for each
+  netlist and population size (the paper's Table 2/3 grid, our controllers).
+* :func:`stagnation` — robots evenly around the box, the stagnation monitor
+  disabled vs enabled (a netlist ``wire monitor_on = 1`` switch set to 0 in a
+  variant copy); with the cyclic-behaviour detector's firing counts and the
+  finish rate with its recovery disabled (``wire cycle_on = 1``).
+
+Reports are markdown tables and a matplotlib plot, written by
+:func:`write_box_push_report` / :func:`write_stagnation_report`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import zlib
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from .errors import LogicbotsError
+from .lang import load_netlist
+from .run import Simulation
+from .simulate import load_population
+from .world import default_scenario, load_scenario
+
+#: Nets a trial counts rising edges of, when the netlist has them.
+EVENT_NETS = ("stall.done", "cycling", "panic")
+#: The paper's Fig 6: the box moved about 130 units in 404 steps.
+FIG6_STEPS = 404
+FIG6_UNITS = 130.0
+
+
+def trial_seed(base: int, netlist: str, robots: int, trial: int) -> int:
+    """A 32-bit seed from (base, netlist name, robots, trial) via SeedSequence."""
+    key = zlib.crc32(Path(netlist).name.encode("utf-8"))
+    ss = np.random.SeedSequence([base, key, robots, trial])
+    return int(ss.generate_state(1, dtype=np.uint32)[0])
+
+
+def run_trial(
+    netlist_path: str | os.PathLike | None,
+    scenario_path: str | os.PathLike | None,
+    robots: int | None,
+    seed: int,
+    steps: int,
+) -> dict:
+    """One seeded run; returns finished, steps, box travel, events and Fig 6 numbers.
+
+    ``events`` counts, over all robots, the ticks on which each of
+    :data:`EVENT_NETS` present in the netlist switched on (the stagnation
+    monitor firing, the cyclic-behaviour detector firing, random motions).
+    """
+    scenario = load_scenario(scenario_path) if scenario_path else default_scenario()
+    if robots is not None:
+        scenario = scenario.with_robots(robots)
+    netlists = load_population(scenario, netlist_path)
+    probes = [tuple(nl.net_names.index(n) for n in EVENT_NETS if n in nl.net_names) for nl in netlists]
+    probe_names = [[n for n in EVENT_NETS if n in nl.net_names] for nl in netlists]
+    sim = Simulation(scenario, netlists, np.random.default_rng(seed), probes=probes)
+    events = {n: 0 for n in EVENT_NETS if any(n in names for names in probe_names)}
+    previous: list[np.ndarray | None] = [None] * len(sim.controllers)
+    at_fig6: list[float] = []
+
+    def on_tick(record) -> None:  # noqa: ANN001 - TickRecord
+        active = [c for c in sim.controllers if len(c.robots)]
+        for k, (c, pr) in enumerate(zip(active, record.probes)):
+            offset = len(c.behavior_nets)
+            now = pr[offset:]
+            before = previous[k] if previous[k] is not None else np.zeros_like(now)
+            rising = (now & ~before).sum(axis=1)
+            names = probe_names[sim.controllers.index(c)]
+            for name, count in zip(names, rising):
+                events[name] += int(count)
+            previous[k] = now.copy()
+        if sim.world.tick == FIG6_STEPS:
+            at_fig6.append(sim.world.box_displacement)
+
+    sim.run(steps, on_tick=on_tick)
+    w = sim.world
+    return {
+        "netlist": Path(netlist_path).name if netlist_path else None,
+        "scenario": Path(scenario_path).name if scenario_path else None,
+        "robots": w.n_robots,
+        "seed": seed,
+        "steps_limit": steps,
+        "finished": bool(w.finished),
+        "steps": int(w.tick),
+        "box_displacement": round(w.box_displacement, 6),
+        "box_displacement_at_404": round(at_fig6[0], 6) if at_fig6 else round(w.box_displacement, 6),
+        "collisions": int(w.collisions),
+        "events": events,
+    }
+
+
+def _run_trial_kwargs(kwargs: dict) -> dict:
+    return run_trial(**kwargs)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Which trials to run: every netlist × robot count × trial index."""
+
+    netlists: tuple[str, ...]
+    robots: tuple[int, ...]
+    trials: int
+    steps: int
+    base_seed: int = 0
+    scenario: str | None = None
+    labels: tuple[str, ...] | None = None
+    #: seed every netlist's trials from this name instead of its own (paired variants)
+    seed_key: str | None = None
+
+    def jobs(self) -> list[dict]:
+        out = []
+        for k, nl in enumerate(self.netlists):
+            label = self.labels[k] if self.labels else Path(nl).name
+            for n in self.robots:
+                for t in range(self.trials):
+                    out.append(dict(
+                        netlist_path=nl, scenario_path=self.scenario, robots=n,
+                        seed=trial_seed(self.base_seed, self.seed_key or label, n, t), steps=self.steps,
+                    ))
+        return out
+
+
+def run_grid(
+    grid: Grid,
+    workers: int = 2,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[dict]:
+    """Run every trial of ``grid`` (in a process pool when ``workers > 1``), in grid order."""
+    jobs = grid.jobs()
+    for nl in dict.fromkeys(grid.netlists):  # fail fast, in this process, on a bad netlist
+        load_netlist(nl)
+    results: list[dict] = []
+    if workers <= 1:
+        for k, job in enumerate(jobs):
+            results.append(run_trial(**job))
+            if progress:
+                progress(k + 1, len(jobs))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for k, res in enumerate(pool.map(_run_trial_kwargs, jobs, chunksize=1)):
+                results.append(res)
+                if progress:
+                    progress(k + 1, len(jobs))
+    if grid.labels:
+        for k, res in enumerate(results):
+            res["label"] = grid.labels[k // (len(grid.robots) * grid.trials)]
+    return results
+
+
+@dataclass
+class Cell:
+    """Summary of one (netlist, robots) cell of a sweep."""
+
+    label: str
+    robots: int
+    trials: int
+    finished: int
+    mean_steps: float | None
+    mean_displacement: float
+    events: dict = field(default_factory=dict)
+
+    @property
+    def rate(self) -> float:
+        return self.finished / self.trials if self.trials else 0.0
+
+
+def summarise(results: Iterable[dict]) -> list[Cell]:
+    """Group trial dicts by (label or netlist, robots)."""
+    groups: dict[tuple[str, int], list[dict]] = {}
+    for r in results:
+        groups.setdefault((r.get("label") or r["netlist"], r["robots"]), []).append(r)
+    cells = []
+    for (label, n), rs in groups.items():
+        done = [r["steps"] for r in rs if r["finished"]]
+        events: dict[str, float] = {}
+        for r in rs:
+            for k, v in r["events"].items():
+                events[k] = events.get(k, 0) + v
+        cells.append(Cell(
+            label, n, len(rs), len(done),
+            float(np.mean(done)) if done else None,
+            float(np.mean([r["box_displacement"] for r in rs])),
+            {k: v / len(rs) for k, v in events.items()},
+        ))
+    return cells
+
+
+# ---------------------------------------------------------------- variants
+
+
+def netlist_variant(path: str | os.PathLike, switches: dict[str, int], out_dir: str | os.PathLike) -> str:
+    """A copy of a netlist with ``wire NAME = 0|1`` switch lines set; returns its path.
+
+    Refuses (LogicbotsError) when a switch is not declared as such a line, so
+    an experiment never silently measures the unmodified netlist.
+    """
+    text = Path(path).read_text(encoding="utf-8")
+    suffix = []
+    for name, value in switches.items():
+        pattern = re.compile(rf"^(wire\s+{re.escape(name)}\s*=\s*)[01]\b", re.M)
+        if not pattern.search(text):
+            raise LogicbotsError(f"{path}: no switch line 'wire {name} = 0|1' to set")
+        text = pattern.sub(rf"\g<1>{int(value)}", text, count=1)
+        suffix.append(f"{name}{int(value)}")
+    out = Path(out_dir) / f"{Path(path).stem}.{'.'.join(suffix)}.net"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text, encoding="utf-8")
+    return str(out)
+
+
+# ---------------------------------------------------------------- reports
+
+
+def fig6_comparison(results: Iterable[dict], unit_per_diameter: float) -> dict:
+    """Our mean box travel after 404 steps, in diameters and in the paper's units."""
+    rs = [r for r in results if r["robots"] == 5]
+    if not rs:
+        return {}
+    d = float(np.mean([r["box_displacement_at_404"] for r in rs]))
+    return {
+        "steps": FIG6_STEPS,
+        "paper_units": FIG6_UNITS,
+        "paper_diameters": FIG6_UNITS / unit_per_diameter,
+        "ours_diameters": d,
+        "ours_units": d * unit_per_diameter,
+        "unit_per_diameter": unit_per_diameter,
+        "runs": len(rs),
+    }
+
+
+def box_push_table(cells: Sequence[Cell], steps: int) -> str:
+    labels = list(dict.fromkeys(c.label for c in cells))
+    robots = sorted({c.robots for c in cells})
+    by = {(c.label, c.robots): c for c in cells}
+    head = "| robots | " + " | ".join(f"{lab}: finished | {lab}: mean steps" for lab in labels) + " |"
+    rule = "|---:|" + "---:|---:|" * len(labels)
+    rows = [head, rule]
+    for n in robots:
+        parts = []
+        for lab in labels:
+            c = by.get((lab, n))
+            if c is None:
+                parts += ["", ""]
+                continue
+            parts.append(f"{c.finished}/{c.trials} ({c.rate:.0%})")
+            parts.append("—" if c.mean_steps is None else f"{c.mean_steps:.0f}")
+        rows.append(f"| {n} | " + " | ".join(parts) + " |")
+    return "\n".join(rows) + f"\n\nA run finishes when the box's centre leaves the arena within {steps} steps; mean steps count finished runs only (as the paper's Table 2).\n"
+
+
+def plot_box_push(cells: Sequence[Cell], path: str | os.PathLike, steps: int) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = list(dict.fromkeys(c.label for c in cells))
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for lab in labels:
+        cs = sorted((c for c in cells if c.label == lab), key=lambda c: c.robots)
+        a.plot([c.robots for c in cs], [c.rate for c in cs], "o-", label=lab)
+        pts = [(c.robots, c.mean_steps) for c in cs if c.mean_steps is not None]
+        if pts:
+            b.plot(*zip(*pts), "o-", label=lab)
+    a.set_xlabel("robots")
+    a.set_ylabel(f"fraction finished within {steps} steps")
+    a.set_ylim(0, 1.05)
+    a.grid(alpha=0.3)
+    a.legend()
+    b.set_xlabel("robots")
+    b.set_ylabel("mean steps to finish (finished runs)")
+    b.grid(alpha=0.3)
+    fig.suptitle("Box pushing: finish rate and time by population")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def write_box_push_report(results: list[dict], out_dir: str | os.PathLike, grid: Grid, unit_per_diameter: float) -> dict:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cells = summarise(results)
+    fig6 = fig6_comparison(results, unit_per_diameter)
+    text = ["# Box pushing: finish rate by population\n",
+            f"`logicbots experiment box-push`: {grid.trials} seeded trials per cell, step limit {grid.steps}, "
+            f"base seed {grid.base_seed}, scenario {grid.scenario or 'default'}.\n",
+            box_push_table(cells, grid.steps), "\n![finish rate and steps](box_push.png)\n"]
+    if fig6:
+        text.append(
+            f"\n**Fig 6 comparison.** The paper: the box moved about {FIG6_UNITS:g} units in {FIG6_STEPS} steps. "
+            f"Assuming {unit_per_diameter:g} SimbotCity units per robot diameter, that is "
+            f"{fig6['paper_diameters']:.1f} d. Ours, 5 robots, mean over {fig6['runs']} runs per netlist and both "
+            f"netlists: {fig6['ours_diameters']:.1f} d after {FIG6_STEPS} steps "
+            f"(= {fig6['ours_units']:.0f} units); a finished run counts its displacement when it finished.\n")
+    (out / "box_push.md").write_text("".join(text), encoding="utf-8")
+    plot_box_push(cells, out / "box_push.png", grid.steps)
+    summary = {"grid": grid.__dict__, "cells": [c.__dict__ | {"rate": c.rate} for c in cells], "fig6": fig6}
+    (out / "box_push.json").write_text(json.dumps({"summary": summary, "trials": results}, indent=1), encoding="utf-8")
+    return summary
+
+
+def stagnation_table(cells: Sequence[Cell]) -> str:
+    rows = ["| variant | robots | finished | mean steps | stall fires/run | cycle fires/run | random motions/run |",
+            "|---|---:|---:|---:|---:|---:|---:|"]
+    for c in cells:
+        e = c.events
+        rows.append(
+            f"| {c.label} | {c.robots} | {c.finished}/{c.trials} ({c.rate:.0%}) | "
+            f"{'—' if c.mean_steps is None else f'{c.mean_steps:.0f}'} | "
+            f"{e.get('stall.done', 0):.1f} | {e.get('cycling', 0):.1f} | {e.get('panic', 0):.1f} |")
+    return "\n".join(rows) + "\n"
+
+
+def write_stagnation_report(results: list[dict], out_dir: str | os.PathLike, grid: Grid) -> dict:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cells = summarise(results)
+    text = ("# Stagnation and cyclic behaviour\n\n"
+            f"`logicbots experiment stagnation`: robots start evenly around the box "
+            f"(scenario {grid.scenario}); {grid.trials} seeded trials per variant, step limit {grid.steps}. "
+            "Variants set the netlist's switch wires: `monitor_on` (the Fig 4 stagnation monitor) and "
+            "`cycle_on` (the cyclic-behaviour detector: 80 ticks turning one way without pushing).\n\n"
+            + stagnation_table(cells))
+    (out / "stagnation.md").write_text(text, encoding="utf-8")
+    summary = {"grid": grid.__dict__, "cells": [c.__dict__ | {"rate": c.rate} for c in cells]}
+    (out / "stagnation.json").write_text(json.dumps({"summary": summary, "trials": results}, indent=1), encoding="utf-8")
+    return summary
+
+
+__all__ = [
+    "Cell",
+    "EVENT_NETS",
+    "Grid",
+    "box_push_table",
+    "fig6_comparison",
+    "netlist_variant",
+    "plot_box_push",
+    "run_grid",
+    "run_trial",
+    "stagnation_table",
+    "summarise",
+    "trial_seed",
+    "write_box_push_report",
+    "write_stagnation_report",
+]
