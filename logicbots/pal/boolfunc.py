@@ -57,17 +57,15 @@ def cover_bits(cubes: list[Cube] | tuple[Cube, ...], n: int) -> int:
 
 
 def n_literals(cube: Cube) -> int:
-    return bin(cube[0]).count("1")
+    return cube[0].bit_count()
 
 
 def minterms(bits: int) -> list[int]:
     """The set bits of a bitset, ascending."""
-    out = []
-    while bits:
-        low = bits & -bits
-        out.append(low.bit_length() - 1)
-        bits ^= low
-    return out
+    if not bits:
+        return []
+    raw = np.frombuffer(bits.to_bytes((bits.bit_length() + 7) // 8, "little"), dtype=np.uint8)
+    return np.flatnonzero(np.unpackbits(raw, bitorder="little")).tolist()
 
 
 def from_table(values: np.ndarray) -> int:

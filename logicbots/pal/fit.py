@@ -38,6 +38,10 @@ class CapacityError(FitError):
     """The design is too big for the device (terms, pins, registers): another device may take it."""
 
 
+class InputPinsError(CapacityError):
+    """No input pin left (on a GAL16V8 in simple mode, complex mode may still take it)."""
+
+
 @dataclass(frozen=True)
 class CellFit:
     """One output cell as configured: its role, polarity and products."""
@@ -178,7 +182,7 @@ def _fit(
     for mode in modes:
         try:
             result = _fit_mode(design, dev, mode, requested, how, covers, block_loc)
-        except FitError as err:
+        except InputPinsError as err:
             last_error = err
             continue
         if mode == "complex" and "simple" in modes:
@@ -339,7 +343,7 @@ def _fit_mode(
             continue
         pin = next((p for p in in_capable if p not in taken), None)
         if pin is None:
-            raise CapacityError(
+            raise InputPinsError(
                 f"no input pin left for '{s.name}': the {dev.name}" + (f" in {mode} mode" if mode else "")
                 + f" takes at most {len(set(in_capable) - set(assigned[r.name] for r in results))} inputs "
                   f"beside {len(results)} outputs, '{design.name}' has {len(inputs)}"
@@ -382,7 +386,7 @@ def _fit_mode(
             + (", stored inverted (power-up value)" if inverted else "")
         )
     uses = []
-    kinds = {s.name: s for s in design.sources}
+    kinds = {s.name: s for s in design.sources if s.kind != "state"}
     for name, pin in assigned.items():
         if name in kinds:
             uses.append(PinUse(pin, name, kinds[name].kind, how[name], kinds[name].note))

@@ -174,7 +174,7 @@ def _solve_cover(cols: list[int], target: int, budget: int) -> tuple[list[int], 
         pivot = _hardest_minterm(cols, active, remaining)
         branches = sorted(
             (c for c in active if cols[c] >> pivot & 1),
-            key=lambda c: -bin(cols[c] & remaining).count("1"),
+            key=lambda c: -(cols[c] & remaining).bit_count(),
         )
         for k, c in enumerate(branches):
             # Later branches may not use the columns tried before (they were explored).
@@ -189,7 +189,7 @@ def _greedy(cols: list[int], target: int) -> list[int]:
     chosen: list[int] = []
     remaining = target
     while remaining:
-        c = max(range(len(cols)), key=lambda i: bin(cols[i] & remaining).count("1"))
+        c = max(range(len(cols)), key=lambda i: (cols[i] & remaining).bit_count())
         chosen.append(c)
         remaining &= ~cols[c]
     return chosen
@@ -212,7 +212,7 @@ def _essential(cols: list[int], active: list[int], remaining: int) -> list[int] 
 def _drop_dominated(cols: list[int], active: list[int], remaining: int) -> list[int]:
     """Remove columns whose remaining coverage is inside another column's."""
     reach = {c: cols[c] & remaining for c in active}
-    order = sorted(active, key=lambda c: -bin(reach[c]).count("1"))
+    order = sorted(active, key=lambda c: -reach[c].bit_count())
     kept: list[int] = []
     for c in order:
         if not any(reach[c] & ~reach[k] == 0 for k in kept):
@@ -260,13 +260,14 @@ def espresso(f: BoolFunc, max_passes: int = 8) -> list[Cube]:
     care = f.on | f.dc
     cover: list[Cube] = []
     covered = 0
-    # Initial cover: expand one uncovered minterm at a time (never holds all minterms at once).
-    for m in minterms(f.on):
-        if covered >> m & 1:
-            continue
-        cube = _expand((full_mask, m), f, f.on & ~covered)
+    # Initial cover: expand the lowest uncovered minterm until the on-set is covered.
+    rest = f.on
+    while rest:
+        m = (rest & -rest).bit_length() - 1
+        cube = _expand((full_mask, m), f, rest)
         cover.append(cube)
         covered |= cube_bits(cube, n)
+        rest = f.on & ~covered
     cover = _irredundant(cover, f)
     best = list(cover)
     for _ in range(max_passes):
@@ -311,7 +312,7 @@ def _expand(cube: Cube, f: BoolFunc, want: int) -> Cube:
             grown = bits | (_mirror(bits, v[i], value & bit) & half)
             if grown & off:
                 continue
-            gain = bin(grown & want).count("1")
+            gain = (grown & want).bit_count()
             if gain > best_gain:
                 best_gain, best = gain, (bit, grown)
         if best is None:
@@ -334,7 +335,7 @@ def _irredundant(cover: list[Cube], f: BoolFunc) -> list[Cube]:
     n = f.n
     bits = {c: cube_bits(c, n) & f.on for c in cover}
     kept = list(dict.fromkeys(cover))
-    for c in sorted(kept, key=lambda c: (bin(bits[c]).count("1"), -n_literals(c))):
+    for c in sorted(kept, key=lambda c: (bits[c].bit_count(), -n_literals(c))):
         others = 0
         for k in kept:
             if k != c:

@@ -1,0 +1,71 @@
+"""The export-pal and verify-jedec commands: files, exit codes, messages."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from logicbots.cli import main
+from logicbots.pal.jedec import read_jedec, write_jedec
+from logicbots.pal.devices import GAL16V8
+
+ROOT = Path(__file__).resolve().parents[1]
+NETLIST = str(ROOT / "netlists" / "avoid_goal_find.net")
+
+
+def test_export_then_verify(tmp_path, capsys):
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--explain"]) == 0
+    out = capsys.readouterr().out
+    assert "GAL16V8 (simple mode)" in out and "why:" in out and "GALasm's mode 1" in out
+    names = {p.name for p in tmp_path.iterdir()}
+    assert names == {"avoid_goal_find.jed", "avoid_goal_find.pld", "avoid_goal_find.cupl.pld",
+                     "avoid_goal_find.pds", "avoid_goal_find.pinout.md"}
+    assert (tmp_path / "avoid_goal_find.pld").read_text().splitlines()[0] == "GAL16V8"
+    assert main(["verify-jedec", str(tmp_path / "avoid_goal_find.jed"), NETLIST]) == 0
+    assert "OK" in capsys.readouterr().out
+
+
+def test_verify_fails_on_one_flipped_fuse(tmp_path, capsys):
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--format", "jedec"]) == 0
+    path = tmp_path / "avoid_goal_find.jed"
+    jed = read_jedec(path.read_bytes())
+    fuses = jed.fuses.copy()
+    row = next(r for r in range(64) if (fuses[r * 32 : r * 32 + 32] == 0).any() and (fuses[r * 32 : r * 32 + 32] == 1).any())
+    col = next(c for c in range(32) if fuses[row * 32 + c] == 0)
+    fuses[row * 32 + col] = 1  # open one link of a product term
+    path.write_bytes(write_jedec(GAL16V8, fuses, jed.header, list(jed.notes)))
+    capsys.readouterr()
+    assert main(["verify-jedec", str(path), NETLIST]) == 1
+    err = capsys.readouterr().err
+    assert "MISMATCH" in err and "inputs ir_l=" in err and "netlist" in err and "chip" in err
+
+
+def test_bad_checksum_is_a_clean_error(tmp_path, capsys):
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--format", "jedec"]) == 0
+    path = tmp_path / "avoid_goal_find.jed"
+    data = path.read_bytes()
+    path.write_bytes(data[:-6] + b"0001\r\n")
+    capsys.readouterr()
+    assert main(["verify-jedec", str(path), NETLIST]) == 1
+    err = capsys.readouterr().err
+    assert f"{path}:" in err and "transmission checksum" in err and "Traceback" not in err
+
+
+def test_refusal_exits_1_with_the_numbers(tmp_path, capsys):
+    code = main(["export-pal", NETLIST, "-o", str(tmp_path), "--pins", "ir_l=16"])
+    assert code == 1
+    assert "pin 16 is assigned to both" in capsys.readouterr().err
+
+
+def test_json_output(tmp_path, capsys):
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--device", "gal22v10", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["device"] == "GAL22V10" and data["mode"] is None
+    assert set(data["terms"]) == {"left.0", "left.1", "right.0", "right.1"}
+    assert all(0 <= t <= 16 for t in data["terms"].values())
+
+
+def test_pal16l8_skips_galasm(tmp_path, capsys):
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--device", "PAL16L8"]) == 0
+    assert "skipped galasm" in capsys.readouterr().out
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--device", "PAL16L8", "--format", "galasm"]) == 1
