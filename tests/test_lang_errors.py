@@ -56,6 +56,7 @@ S = "robot r\nsensor s = switch(ahead) > 0.5\n"
             "robot r\nwire b.left = 1\nbehavior b\n  active = 1\n  left = fast\nend\n",
             "bad.net:5:3: error: 'b.left' is defined twice",
         ),
+        ("robot r\nmotor left = fast\nwire left = 1\n", "bad.net:3:1: error: 'left' is defined twice"),
         ("robot r\nwire a = nand(1)\n", "bad.net:2:10: error: 'nand' takes at least 2 inputs, got 1"),
         ("robot r\nwire a = not(1, 0)\n", "bad.net:2:10: error: 'not' takes 1 input, got 2"),
         ("robot r\nwire a = mux(1, 0)\n", "bad.net:2:10: error: 'mux' takes 3 inputs, got 2"),
@@ -250,11 +251,17 @@ def test_file_of_exactly_the_limit_is_read(tmp_path):
     assert load_netlist(path).name == "r"
 
 
-@pytest.mark.skipif(os.geteuid() == 0 if hasattr(os, "geteuid") else True, reason="root reads anything")
-def test_unreadable_file(tmp_path):
+def test_unreadable_file(tmp_path, monkeypatch):
     path = tmp_path / "secret.net"
     path.write_text("robot r\n")
-    path.chmod(0)
+    real_open = open
+
+    def deny(file, *args, **kwargs):
+        if str(file) == str(path):
+            raise PermissionError(13, "Permission denied", str(file))
+        return real_open(file, *args, **kwargs)
+
+    monkeypatch.setattr("builtins.open", deny)  # chmod 0 does not stop root
     with pytest.raises(NetlistError) as info:
         load_netlist(path)
     assert head(info.value) == f"{path}:1:1: error: cannot read file: Permission denied"

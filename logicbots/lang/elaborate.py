@@ -41,8 +41,9 @@ class K:
     v: int
 
 
-Bit = "int | K"
-Value = tuple  # tuple of bits, most significant first; width 1 = a plain bit
+#: A signal's value: its bits, most significant first (width 1 = a plain bit);
+#: each bit is a net id or a :class:`K` constant.
+Value = tuple
 
 
 @dataclass(eq=False)
@@ -119,7 +120,7 @@ class _Elaborator:
 
     def header(self, stmts: tuple[ast.Statement, ...]) -> ast.Robot:
         if not stmts or not isinstance(stmts[0], ast.Robot):
-            loc = _stmt_loc(stmts[0]) if stmts else SourceLoc(self.program.filename, 1, 1)
+            loc = stmts[0].loc if stmts else SourceLoc(self.program.filename, 1, 1)
             raise NetlistError("a netlist starts with 'robot NAME'", loc)
         for s in stmts[1:]:
             if isinstance(s, ast.Robot):
@@ -138,9 +139,8 @@ class _Elaborator:
     def define(self, d: Def) -> Def:
         first = self.defs.get(d.name)
         if first is not None:
-            raise NetlistError(
-                f"'{d.name}' is defined twice", d.loc, [(f"'{d.name}' first defined here", first.loc)]
-            )
+            a, b = sorted((first.loc, d.loc), key=lambda loc: (loc.line, loc.col))
+            raise NetlistError(f"'{d.name}' is defined twice", b, [(f"'{d.name}' first defined here", a)])
         self.defs[d.name] = d
         return d
 
@@ -277,36 +277,26 @@ class _Elaborator:
 
     # ------------------------------------------------------------------ values
     def resolve(self, name: str, loc: SourceLoc) -> Value:
+        """The value of a (possibly dotted) name: a signal, a port, a bit of a word."""
         d, rest = self.lookup(name, loc)
-        if d.kind in _GROUPS or d.kind == "counter":
+        value = d.value
+        if d.kind in _GROUPS or (d.kind == "counter" and rest and not rest[0].isdigit()):
             if not rest:
-                what = "a counter" if d.kind == "counter" else "a behaviour"
-                hint = f"'{name}.done'" if d.kind == "counter" else f"'{name}.active' or a port"
-                if d.kind == "counter":
-                    return d.value
-                raise NetlistError(f"'{name}' is {what}, not a signal: use {hint}", loc)
-            port, rest = rest[0], rest[1:]
-            ports = self.group_ports(d)
-            if port.isdigit() and d.kind == "counter":
-                return self.index(d.value, name, port, loc)
-            if port not in ports:
                 raise NetlistError(
-                    f"'{d.name}' has no port '{port}'{did_you_mean(port, ports)}", loc
+                    f"'{name}' is a behaviour, not a signal: use '{name}.active' or a port", loc
                 )
-            value = ports[port]
+            port, rest = rest[0], rest[1:]
+            if port not in d.ports:
+                raise NetlistError(
+                    f"'{d.name}' has no port '{port}'{did_you_mean(port, d.ports)}", loc
+                )
+            value = d.ports[port]
             if isinstance(value, Def):
                 value = value.value
-        else:
-            value = d.value
-        assert value is not None, name
-        for r in rest:
-            value = self.index(value, name, r, loc)
+        assert value is not None, name  # definitions are forced in dependency order
+        for part in rest:
+            value = self.index(value, name, part, loc)
         return value
-
-    def group_ports(self, d: Def) -> dict:
-        if d.kind == "counter":
-            return {"done": d.ports["done"]}
-        return d.ports
 
     def index(self, value: Value, name: str, part: str, loc: SourceLoc) -> Value:
         if not part.isdigit() or int(part) >= len(value):
@@ -681,6 +671,3 @@ def _aln_refs(t: ast.AlnTree, out: list[ast.Name]) -> None:
         else:
             stack.extend((x.right, x.left))
 
-
-def _stmt_loc(s: ast.Statement) -> SourceLoc:
-    return s.loc
