@@ -26,7 +26,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable
 
 from ..errors import NetlistError, SourceLoc, Warning_, did_you_mean
-from ..ir import ActuatorSpec, BehaviorSpec, InputSpec, Netlist, NetlistBuilder, Op, OutputSpec, PinBlock, SensorSpec
+from ..ir import ActuatorSpec, BehaviorSpec, Netlist, NetlistBuilder, Op, OutputSpec, PinBlock, SensorSpec
 from . import ast
 from .parser import MOTOR_WORDS
 
@@ -670,4 +670,3 @@ def _aln_refs(t: ast.AlnTree, out: list[ast.Name]) -> None:
             out.append(ast.Name(x.name, x.loc))
         else:
             stack.extend((x.right, x.left))
-

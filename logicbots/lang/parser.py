@@ -145,7 +145,7 @@ class _Parser:
             return self.bind_stmt()
         if word == "end":
             raise self.error("'end' without a 'behavior'")
-        known = [*handler_words(), *ACTUATOR_KINDS, "output"]
+        known = [w for w in STATEMENT_WORDS if w not in ("end", "behaviour")]
         raise self.error(f"unknown statement '{word}'{did_you_mean(word, known)}")
 
     def robot_stmt(self) -> ast.Robot:
@@ -563,7 +563,3 @@ class _Parser:
         self.expect(":", "in a threshold choice 'cond ? t1 : t2'")
         b = self.threshold_branch()
         return ast.ThrChoice(cond, a, b, q.loc)
-
-
-def handler_words() -> tuple[str, ...]:
-    return ("robot", "sensor", "wire", "reg", "counter", "behavior", "suppress", "inhibit", "pal", "aln")
