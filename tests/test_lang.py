@@ -526,3 +526,12 @@ def test_readme_examples_are_real():
     with pytest.raises(Exception) as info:
         parse_netlist(src, "avoid.net")
     assert info.value.render() == err.rstrip("\n")
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "netlists").glob("*.net")), ids=lambda p: p.name)
+def test_every_shipped_netlist_checks_cleanly_and_round_trips(path):
+    warnings = []
+    n = load_netlist(path, warn=warnings.append)
+    assert [w.render() for w in warnings] == []
+    assert n.outputs, "a robot drives something"
+    lowered_round_trip(n)
