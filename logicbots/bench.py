@@ -256,6 +256,7 @@ def _later(module: str, function: str) -> Section:
 SECTIONS: list[tuple[str, Section]] = [
     ("evaluator", evaluator_section),
     ("simulation", _later("logicbots.simbench", "simulation_bench")),
+    ("pal", _later("logicbots.pal.bench", "pal_bench")),
 ]
 
 
