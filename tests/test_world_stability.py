@@ -13,8 +13,6 @@ from logicbots.world import World, parse_scenario
 SENSORS = (
     SensorSpec("ir_l", "infrared", 20, 30, 1.5),
     SensorSpec("ir_r", "infrared", -20, 30, 1.5),
-    SensorSpec("li_l", "light", 30, 60, 30),
-    SensorSpec("li_r", "light", -30, 60, 30),
 )
 
 
@@ -48,7 +46,7 @@ def penetration(world: World) -> tuple[float, float, float]:
 
 
 def run(n: int, ticks: int, size: float, seed: int = 0) -> tuple[World, np.ndarray]:
-    """Robots drive at the lit box (a crowd presses on it and on each other), with reflexes."""
+    """Robots steer at the box (a crowd presses on it, the walls and each other); now and then one backs off."""
     scenario = parse_scenario(
         f"arena: {{size: {size}, edges: walls}}\nrobots: {n}\nstop: {{box_displacement: 1000}}\n"
     )
@@ -58,8 +56,12 @@ def run(n: int, ticks: int, size: float, seed: int = 0) -> tuple[World, np.ndarr
     fast, rev = world.speeds.fast, world.speeds.reverse
     for t in range(ticks):
         r = world.sense(SENSORS)
-        left = np.where(r[3] > r[2], 0.0, fast)
-        right = np.where(r[2] > r[3], 0.0, fast)
+        to_box = world.box_position - world.positions
+        off = np.angle(np.exp(1j * (np.arctan2(to_box[:, 1], to_box[:, 0]) - world.headings)))
+        left = np.where(off > 0.2, 0.0, fast)  # box to the left: turn left
+        right = np.where(off < -0.2, 0.0, fast)
+        blocked = (r[0] > 0.9) & (r[1] > 0.9)
+        left = np.where(blocked, 0.0, left)
         jam = rng.random(n) < 0.02
         left = np.where(jam, rev, left)
         right = np.where(jam, fast, right)

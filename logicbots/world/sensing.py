@@ -232,8 +232,7 @@ def box_in_cones(
     wx, wy = ca * vx - sa * vy, sa * vx + ca * vy  # nearest point, world frame, from the apex
     seen = (dist == 0) | (wx * ax + wy * ay >= dist * ch)
     t = np.where(seen, dist, np.inf)
-    qx = np.broadcast_to(px + wx, ax.shape)
-    qy = np.broadcast_to(py + wy, ax.shape)
+    qx, qy = px + wx, py + wy  # (C,) until an edge ray wins somewhere
     for ex, ey in edges(ax, ay, ce, sh):
         te = ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, h)
         closer = te < t
@@ -242,6 +241,8 @@ def box_in_cones(
             reach = np.where(closer, te, 0.0)
             qx = np.where(closer, px + reach * ex, qx)
             qy = np.where(closer, py + reach * ey, qy)
+    if qx.shape != t.shape:
+        qx, qy = qx + np.zeros(t.shape), qy + np.zeros(t.shape)
     return t, qx, qy
 
 
@@ -432,13 +433,30 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
     if len(rows) and n_all > 1:
         reach = float(plan.range[rows].max()) + 2 * RADIUS
         qi, dx, dy = _pairs(x, y, px, py, idx, reach, grid)
-        if len(qi):
-            tp = discs_in_cones(dx, dy, ax[rows][:, qi], ay[rows][:, qi], ch[rows], sh[rows])
-            starts, who = _segments(qi)
-            if plan.acoustic.any():
-                loud = np.add.reduceat(proximity(tp, plan.range[rows][:, None]), starts, axis=1)
-                out[rows[plan.acoustic][:, None], who] = loud[plan.acoustic]
-            nearest[:, who] = np.minimum.reduceat(tp, starts, axis=1)
+        # With many robots, sensors of shorter reach look only at the pairs
+        # within it (a 1.5 d infrared needs a quarter of a 4 d robot sensor's).
+        groups = [np.arange(len(rows))]
+        if grid is not None:
+            reaches = plan.range[rows] + 2 * RADIUS
+            groups = [np.flatnonzero(reaches == r) for r in np.unique(reaches)]
+        d2 = dx * dx + dy * dy
+        for g in groups:
+            sel = rows[g]
+            r2 = (float(plan.range[sel].max()) + 2 * RADIUS) ** 2
+            if r2 < reach * reach:
+                keep = np.flatnonzero(d2 <= r2)
+                gqi, gdx, gdy = qi[keep], dx[keep], dy[keep]
+            else:
+                gqi, gdx, gdy = qi, dx, dy
+            if not len(gqi):
+                continue
+            tp = discs_in_cones(gdx, gdy, ax[sel][:, gqi], ay[sel][:, gqi], ch[sel], sh[sel])
+            starts, who = _segments(gqi)
+            loud_rows = plan.acoustic[g]
+            if loud_rows.any():
+                loud = np.add.reduceat(proximity(tp[loud_rows], plan.range[sel[loud_rows]][:, None]), starts, axis=1)
+                out[sel[loud_rows][:, None], who] = loud
+            nearest[g[:, None], who] = np.minimum.reduceat(tp, starts, axis=1)
 
     # The box, for obstacle and light sensors: only robots close enough look.
     box_rows = plan.box_rows

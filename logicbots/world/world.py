@@ -275,13 +275,13 @@ class World:
             buf = self._state_buf
             buf.clear()
             pb.get_space_bodies(self.space, _STATE, buf)
-            st = np.frombuffer(buf.float_buf()).reshape(-1, 6)
-            self.positions = st[self._rows_robot, 0:2].copy()
-            self.headings = st[self._rows_robot, 2].copy()
-            self.velocities = st[self._rows_robot, 3:5].copy()
-            self.spins = st[self._rows_robot, 5].copy()
+            st = np.frombuffer(buf.float_buf()).reshape(-1, 6).copy()  # one copy; views below
+            self.positions = st[self._rows_robot, 0:2]
+            self.headings = st[self._rows_robot, 2]
+            self.velocities = st[self._rows_robot, 3:5]
+            self.spins = st[self._rows_robot, 5]
             self._vel[:] = st[:, 3:6]
-            self.box_position = st[0, 0:2].copy()
+            self.box_position = st[0, 0:2]
             self.box_angle = float(st[0, 2])
         else:
             self.positions = np.array([tuple(b.position) for b in self.robots]).reshape(n, 2)
