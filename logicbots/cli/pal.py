@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..errors import FitError
+from ..errors import JedecError, SourceLoc
 from ..pal.devices import DEVICES
 from ..pal.export import FORMATS, export_netlist
 from ..pal.fit import parse_pins
@@ -120,7 +120,7 @@ def run_verify(args: argparse.Namespace) -> int:
     try:
         data = path.read_bytes()
     except OSError as err:
-        raise FitError(f"{path}: {err.strerror}") from None
+        raise JedecError(err.strerror or "cannot read the file", SourceLoc(str(path), 1)) from None
     jed = read_jedec(data, str(path))
     netlist = _load(args.netlist)
     pm = pin_map_from_notes(jed)

@@ -67,7 +67,8 @@ def collapse(netlist: Netlist) -> Collapsed:
     k = tt.n_sources
     cols = tt.columns()
     funcs = [from_table(cols[i]) for i in range(len(tt.result_names))]
-    # A register's state is a source whenever anything reads it, itself included.
+    # Inputs and random bits no result depends on need no pin; register states
+    # are always kept (each register is a pin of its own).
     support = 0
     for bits in funcs:
         support |= _support(bits, k)

@@ -164,16 +164,16 @@ def _fit(
     if dev is GAL16V8:
         if regs:
             modes = ["registered"]
-            why = "registered: the design has registers (GALasm: any .R output selects mode 3)"
+            why = "registered mode: the design has registers (GALasm selects mode 3 when any output is .R)"
         elif any(
             p in (15, 16) and _is_input(design, s) for s, p in requested.items()
         ):
             modes = ["complex"]
-            why = ("complex: pin 15 or 16 is an input, and simple mode has no feedback there "
+            why = ("complex mode: pin 15 or 16 is an input, and simple mode has no feedback there "
                    "(GALasm switches to mode 2)")
         else:
             modes = ["simple", "complex"]
-            why = ("simple: no registers, no output enables, pins 15 and 16 are not inputs "
+            why = ("simple mode: no registers, no output enables, pins 15 and 16 are not inputs "
                    "(GALasm's mode 1)")
     else:
         modes = [None]
@@ -186,9 +186,9 @@ def _fit(
             last_error = err
             continue
         if mode == "complex" and "simple" in modes:
-            why = ("complex: simple mode failed (" + str(last_error.message) + "), so inputs "
-                   "use pins 15/16 (GALasm's mode 2)")
-        head = f"device {dev.name}" + (f", {mode} mode — {why}" if mode else "")
+            why = ("complex mode: simple mode has too few input pins (" + str(last_error.message)
+                   + "), so inputs use pins 15/16 (GALasm's mode 2)")
+        head = f"{dev.name} {why}" if mode else f"{dev.name}: one configuration (no modes)"
         return Fit(dev, mode, design, result[0], result[1], tuple([head, *explain, *result[2]]))
     assert last_error is not None
     raise last_error

@@ -76,7 +76,7 @@ def write_pinout(fit: Fit, fuses: np.ndarray, jed_name: str) -> str:
     lines += [f"| {c >> 1}{c & 1} | {MOTOR_COMMANDS[c]} |" for c in sorted(MOTOR_COMMANDS)]
     lines += ["", "## Equations", ""]
     if fit.mode:
-        lines.append(f"Mode: {fit.explain[0]}.")
+        lines.append(f"{fit.explain[0]}.")
         lines.append("")
     for c in fit.cells:
         if c.role in ("comb", "reg"):
