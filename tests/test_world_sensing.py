@@ -169,3 +169,15 @@ def test_fast_sensing_matches_pymunk_queries(n_robots, size):
     assert worst < 1e-9, worst
     assert (seen > 0).all()  # every sensor read something during the run
     assert fast.collisions == ref.collisions > 0
+
+
+def test_long_light_with_short_obstacle_sensors_on_the_grid_path():
+    # The grid's cells follow the 0.5 d infrared; the 20 d photocells' sight
+    # lines still find every robot that could shade them.
+    scenario = parse_scenario("arena: {size: 24}\nrobots: 70\n")
+    specs = [SensorSpec("ir", "infrared", 0, 40, 0.5), SensorSpec("eye", "light", 0, 90, 20)]
+    fast = World(scenario, np.random.default_rng(8))
+    ref = World(scenario, np.random.default_rng(8), sensing="reference")
+    a, b = fast.sense(specs), ref.sense(specs)
+    assert np.abs(a - b).max() < 1e-9
+    assert (a[1] > 0.3).sum() > 5  # several robots see the lamp

@@ -274,48 +274,49 @@ def walls_in_cones(
 class Grid:
     """Uniform-grid spatial hash over robot centres (counting sort into cells).
 
-    ``near`` returns candidate pairs sorted by query, so per-robot minima are
+    The cell table has ``PAD`` empty rings around the arena, so a query's
+    neighbour cells are one add of fixed offsets, with no bounds checks.
+    ``near`` returns candidate pairs grouped by query, so per-robot minima are
     one ``reduceat``.
     """
 
+    PAD = 2
+
     def __init__(self, positions: np.ndarray, cell: float, extent: float) -> None:
-        self.positions = positions
         self.cell = max(cell, extent / 1024)
-        self.n = int(extent // self.cell) + 1
-        cid = self._cell(positions)
+        self.n = int(extent // self.cell) + 1 + 2 * self.PAD
+        cid = self._cells(positions)
         self.order = np.argsort(cid, kind="stable")
+        self.sx = positions[self.order, 0]
+        self.sy = positions[self.order, 1]
         counts = np.bincount(cid, minlength=self.n * self.n)
         self.counts = counts
         self.starts = np.cumsum(counts) - counts
 
-    def _ij(self, points: np.ndarray) -> np.ndarray:
-        return np.clip((points / self.cell).astype(np.int64), 0, self.n - 1)
-
-    def _cell(self, points: np.ndarray) -> np.ndarray:
-        ij = self._ij(points)
+    def _cells(self, points: np.ndarray) -> np.ndarray:
+        # Points beyond the padding (a light's sight line to a box far over
+        # the edge) clip onto the border cells: nothing lies out there anyway.
+        ij = np.clip(np.floor(points / self.cell).astype(np.int64) + self.PAD, self.PAD, self.n - 1 - self.PAD)
         return ij[:, 0] * self.n + ij[:, 1]
 
     def near(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Pairs (query index, robot index, dx, dy) with centre distance <= radius, sorted by query."""
+        """Pairs (query index, robot index, dx, dy) with centre distance <= radius, grouped by query."""
         reach = int(math.ceil(radius / self.cell))
+        if reach > self.PAD:
+            raise ValueError(f"grid cell {self.cell:g} too small for a query radius of {radius:g}")
         span = np.arange(-reach, reach + 1)
-        ij = self._ij(points)
-        cx = ij[:, 0, None, None] + span[None, :, None]
-        cy = ij[:, 1, None, None] + span[None, None, :]
-        inside = (cx >= 0) & (cx < self.n) & (cy >= 0) & (cy < self.n)
-        cid = (np.clip(cx, 0, self.n - 1) * self.n + np.clip(cy, 0, self.n - 1)).reshape(len(points), -1)
-        cnt = np.where(inside.reshape(len(points), -1), self.counts[cid], 0)
+        offsets = (span[:, None] * self.n + span[None, :]).ravel()
+        cid = self._cells(points)[:, None] + offsets[None, :]
+        cnt = self.counts[cid]
         per_query = cnt.sum(axis=1)
         cnt = cnt.ravel()
-        lo = self.starts[cid].ravel()
         total = int(per_query.sum())
         qi = np.repeat(np.arange(len(points)), per_query)
-        slot = np.repeat(lo - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)
-        j = self.order[slot]
-        dx = self.positions[j, 0] - points[qi, 0]
-        dy = self.positions[j, 1] - points[qi, 1]
-        keep = dx * dx + dy * dy <= radius * radius
-        return qi[keep], j[keep], dx[keep], dy[keep]
+        slot = np.repeat(self.starts[cid].ravel() - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)
+        dx = self.sx[slot] - points[qi, 0]
+        dy = self.sy[slot] - points[qi, 1]
+        keep = np.flatnonzero(dx * dx + dy * dy <= radius * radius)
+        return qi[keep], self.order[slot[keep]], dx[keep], dy[keep]
 
 
 # ---------------------------------------------------------------- sensing
@@ -424,8 +425,11 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
     ch, ce, sh = plan.cos_half, plan.cos_edge, plan.sin_half
     grid = None
     if n_all >= ALL_PAIRS_BELOW and (len(plan.robot_rows) or len(plan.light_rows)):
-        reach = float(plan.range[plan.robot_rows].max()) + 2 * RADIUS if len(plan.robot_rows) else 2.0
-        grid = Grid(truth.positions, reach, truth.arena_size)
+        # Cells as wide as the robot sensors' reach, and wide enough that a
+        # light's sight-line query (radius <= half its reach + a radius) spans <= PAD cells.
+        reach = float(plan.range[plan.robot_rows].max()) + 2 * RADIUS if len(plan.robot_rows) else 0.0
+        sight = (float(plan.range[plan.light_rows].max()) + RADIUS) / 2 + RADIUS if len(plan.light_rows) else 0.0
+        grid = Grid(truth.positions, max(reach, sight / Grid.PAD, 1.0), truth.arena_size)
 
     # Robots seen by infrared, sonar, robot and acoustic sensors.
     rows = plan.robot_rows
