@@ -69,3 +69,15 @@ def test_pal16l8_skips_galasm(tmp_path, capsys):
     assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--device", "PAL16L8"]) == 0
     assert "skipped galasm" in capsys.readouterr().out
     assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--device", "PAL16L8", "--format", "galasm"]) == 1
+
+
+def test_verify_with_pins_when_the_file_has_no_notes(tmp_path, capsys):
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--format", "jedec"]) == 0
+    path = tmp_path / "avoid_goal_find.jed"
+    jed = read_jedec(path.read_bytes())
+    path.write_bytes(write_jedec(GAL16V8, jed.fuses, "no notes", []))
+    capsys.readouterr()
+    assert main(["verify-jedec", str(path), NETLIST]) == 1
+    assert "has no pin in the JEDEC notes" in capsys.readouterr().err
+    pins = "ir_l=2,ir_r=3,lit_l=4,lit_r=5,amb_l=6,amb_r=7,pushed=8,left.0=19,left.1=18,right.0=17,right.1=16"
+    assert main(["verify-jedec", str(path), NETLIST, "--pins", pins, "--device", "GAL16V8"]) == 0

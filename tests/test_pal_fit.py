@@ -160,3 +160,19 @@ def test_parse_pins():
 def test_unknown_device():
     with pytest.raises(FitError, match="unknown device 'GAL16V9'.*did you mean 'GAL16V8'"):
         fit(collapse(parity(2)), "GAL16V9")
+
+
+def test_inputs_nothing_reads_get_no_pin():
+    b = NetlistBuilder("spare")
+    a = b.add_input("a", "s", ">", 0.5)
+    b.add_input("unused", "s", ">", 0.5)
+    b.outputs.append(OutputSpec("y", b.add(Op.NOT, (a,), name="na")))
+    b.pins = PinBlock("GAL16V8", (("a", 3), ("unused", 4), ("y", 19)))
+    nl = b.build()
+    exp = export_netlist(nl)
+    assert [u.signal for u in exp.fit.pins] == ["a", "y"]
+    assert any("'unused' (pin 4) is not needed" in line for line in exp.fit.explain)
+    assert "`unused`" in exp.files["spare.pinout.md"].decode()
+    assert verify(read_jedec(exp.files["spare.jed"]), nl).ok
+    with pytest.raises(FitError, match="'unused' is not needed by any output"):
+        export_netlist(nl, pins={"unused": 5})
