@@ -65,7 +65,12 @@ def motor_bits(netlist: Netlist, side: str) -> tuple[int, int] | None:
 
 
 class Controller:
-    """One netlist driving a group of robots (lanes), with its register state."""
+    """One netlist driving a group of robots, with its register state.
+
+    ``robots`` are the world's indices of the group's robots; robot
+    ``robots[k]`` is lane ``k`` of every array this controller takes and gives.
+    The probes are every behaviour's ``active`` net, then ``probes``.
+    """
 
     def __init__(
         self,
@@ -79,7 +84,6 @@ class Controller:
         self.thresholders = Thresholders.of(netlist)
         self.left = motor_bits(netlist, "left")
         self.right = motor_bits(netlist, "right")
-        #: probe rows: every behaviour's active net first, then the extra probes
         self.behavior_nets = tuple(b.active for b in netlist.behaviors)
         self.probe_nets = self.behavior_nets + tuple(probes)
         self.kind = evaluator

@@ -19,11 +19,13 @@ class Progress:
         self.label = label
         self.stream = stream or sys.stderr
         self.width = width
-        self.enabled = self.stream.isatty()
+        isatty = getattr(self.stream, "isatty", None)
+        self.enabled = bool(isatty and isatty())
         self._last = 0.0
         self._start = time.monotonic()
 
     def update(self, done: int, note: str = "") -> None:
+        """Show ``done`` of ``total`` (at most ten redraws a second, and the last)."""
         if not self.enabled:
             return
         now = time.monotonic()
