@@ -278,3 +278,15 @@ def test_errors_in_a_fresh_process(tmp_path):
     assert res.returncode == 1
     assert f"{bad_scenario(tmp_path)}:5:3: error: unknown key 'bogus_key'" in res.stderr
     assert "Traceback" not in res.stderr and res.stdout == ""
+
+
+def test_render_mp4_needs_an_encoder(tmp_path, capsys):
+    from logicbots.world.render import mp4_encoder
+
+    mp4 = tmp_path / "run.mp4"
+    code = main(["simulate", AGF, "--seed", "1", "--steps", "10", "--render", str(mp4)])
+    if mp4_encoder() is None:
+        assert code == 1 and "MP4 needs an encoder" in capsys.readouterr().err
+        assert not mp4.exists()
+    else:
+        assert code == 0 and mp4.stat().st_size > 0
