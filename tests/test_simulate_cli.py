@@ -20,9 +20,10 @@ ROOT = Path(__file__).resolve().parent.parent
 AGF = str(ROOT / "netlists" / "avoid_goal_find.net")
 
 
-def cli(*args: str, stdin: str = "") -> subprocess.CompletedProcess:
-    """``python -m logicbots ARGS`` in a fresh process."""
+def cli(*args: str, stdin: str = "", hash_seed: str = "0") -> subprocess.CompletedProcess:
+    """``python -m logicbots ARGS`` in a fresh process (with its own str-hash seed)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env["PYTHONHASHSEED"] = hash_seed
     return subprocess.run(
         [sys.executable, "-m", "logicbots", *args], input=stdin, capture_output=True, text=True, env=env, cwd=ROOT
     )
@@ -94,7 +95,7 @@ def test_traces_identical_in_process_and_across_processes(tmp_path):
         hashes.append(sha256(path))
     for k in range(2):
         path = tmp_path / f"proc{k}.jsonl"
-        res = cli("simulate", *args, "--trace", str(path), "--json")
+        res = cli("simulate", *args, "--trace", str(path), "--json", hash_seed=str(k + 1))
         assert res.returncode == 0, res.stderr
         hashes.append(sha256(path))
     assert len(set(hashes)) == 1
