@@ -45,8 +45,15 @@ def test_compiled_agrees_with_interpreter_on_shipped_netlists(netlist, lanes):
 
 
 def test_truth_table_agrees_with_interpreter_on_shipped_netlists(netlist):
+    from logicbots.errors import NetlistError
     from logicbots.sim import evaluate
+    from logicbots.sim.truthtable import MAX_SOURCES
 
+    k = len(netlist.inputs) + len(netlist.rand_nets) + len(netlist.dff_nets)
+    if k > MAX_SOURCES:  # too many rows to enumerate: refused with the counts
+        with pytest.raises(NetlistError, match=rf"needs {k} sources .* at most {MAX_SOURCES}"):
+            truth_table(netlist)
+        return
     tt = truth_table(netlist)
     cols = tt.columns()
     n_in, n_rand = len(netlist.inputs), len(netlist.rand_nets)

@@ -69,8 +69,11 @@ def blif_names(netlist: Netlist) -> BlifNames:
 
     taken.add(CLOCK)
     net: list[str | None] = [None] * netlist.n_nets
-    for n in (*netlist.input_nets, *netlist.rand_nets):
-        net[n] = unique(sanitise(netlist.net_names[n]))
+    # Yosys reads a '$' port as an undriven internal wire: ports get plain names.
+    for n in netlist.input_nets:
+        net[n] = unique(sanitise(netlist.net_names[n]).replace("$", "in_", 1))
+    for n in netlist.rand_nets:
+        net[n] = unique(sanitise(netlist.net_names[n]).replace("$", "rand_", 1))
     outputs = [unique(sanitise(o.name)) for o in netlist.outputs]
     sources = {*netlist.input_nets, *netlist.rand_nets}
     for o, name in zip(netlist.outputs, outputs):
