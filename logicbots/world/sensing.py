@@ -120,8 +120,8 @@ class Ambient:
         if self.variation == 0:
             return np.full(x.shape, self.level)
         top = self.lattice.shape[0] - 1.000001
-        gx = np.clip(x / self.spacing, 0.0, top)
-        gy = np.clip(np.asarray(y, dtype=np.float64) / self.spacing, 0.0, top)
+        gx = np.minimum(np.maximum(x / self.spacing, 0.0), top)
+        gy = np.minimum(np.maximum(np.asarray(y, dtype=np.float64) / self.spacing, 0.0), top)
         ix, iy = gx.astype(np.int64), gy.astype(np.int64)
         fx, fy = gx - ix, gy - iy
         lat = self.lattice
@@ -227,7 +227,7 @@ def box_in_cones(
     dx, dy = px - centre[0], py - centre[1]
     ox, oy = ca * dx + sa * dy, ca * dy - sa * dx
     h = size / 2
-    vx, vy = np.clip(ox, -h, h) - ox, np.clip(oy, -h, h) - oy
+    vx, vy = np.minimum(np.maximum(ox, -h), h) - ox, np.minimum(np.maximum(oy, -h), h) - oy
     dist = np.hypot(vx, vy)
     wx, wy = ca * vx - sa * vy, sa * vx + ca * vy  # nearest point, world frame, from the apex
     seen = (dist == 0) | (wx * ax + wy * ay >= dist * ch)
@@ -262,11 +262,11 @@ def walls_in_cones(
     (distance ``d``) when its normal is in the cone, else along an edge ray
     ``e`` at ``d / (e·n)``.
     """
-    d = np.stack([px, size - px, py, size - py])[:, None, :]  # (4, 1, C)
-    facing = np.stack([-ax, ax, -ay, ay])  # n·axis per wall
+    d = np.array([px, size - px, py, size - py])[:, None, :]  # (4, 1, C)
+    facing = np.array([-ax, ax, -ay, ay])  # n·axis per wall
     t = np.where(facing >= ch, d, np.inf)
     for ex, ey in edges(ax, ay, ce, sh):
-        c = np.stack([-ex, ex, -ey, ey])
+        c = np.array([-ex, ex, -ey, ey])
         t = np.minimum(t, np.where(c > 1e-12, d / c, np.inf))
     return t.min(axis=0)
 
@@ -545,21 +545,26 @@ def _light(
     n_all = len(truth.positions)
     if n_all > 1:
         length2 = np.maximum(sx * sx + sy * sy, 1e-300)
-        if grid is None:
-            qi = np.repeat(np.arange(len(who)), n_all)
-            j = np.tile(np.arange(n_all), len(who))
-            cx, cy = truth.positions[j, 0] - sx0[qi], truth.positions[j, 1] - sy0[qi]
+        if grid is None:  # few robots: every lit sight line against every robot
+            cx = truth.positions[:, 0][None, :] - sx0[:, None]
+            cy = truth.positions[:, 1][None, :] - sy0[:, None]
+            s = np.minimum(np.maximum((cx * sx[:, None] + cy * sy[:, None]) / length2[:, None], 0.0), 1.0)
+            mx, my = cx - s * sx[:, None], cy - s * sy[:, None]
+            blocks = mx * mx + my * my < RADIUS * RADIUS
+            blocks[np.arange(len(who)), idx[who]] = False
+            shaded = blocks.any(axis=1)
         else:
             mid = np.stack([sx0 + sx / 2, sy0 + sy / 2], axis=1)
             qi, j, cx, cy = grid.near(mid, float(np.sqrt(length2.max())) / 2 + RADIUS)
             cx, cy = cx + sx[qi] / 2, cy + sy[qi] / 2  # offsets from the segment's start
-        other = j != idx[who[qi]]
-        qi, cx, cy = qi[other], cx[other], cy[other]
-        s = np.clip((cx * sx[qi] + cy * sy[qi]) / length2[qi], 0.0, 1.0)
-        mx, my = cx - s * sx[qi], cy - s * sy[qi]
-        blocks = mx * mx + my * my < RADIUS * RADIUS
-        if blocks.any():
-            keep = np.bincount(qi[blocks], minlength=len(who)) == 0
+            other = j != idx[who[qi]]
+            qi, cx, cy = qi[other], cx[other], cy[other]
+            s = np.minimum(np.maximum((cx * sx[qi] + cy * sy[qi]) / length2[qi], 0.0), 1.0)
+            mx, my = cx - s * sx[qi], cy - s * sy[qi]
+            blocks = mx * mx + my * my < RADIUS * RADIUS
+            shaded = np.bincount(qi[blocks], minlength=len(who)) > 0
+        if shaded.any():
+            keep = ~shaded
             r_lit, c_lit, who = r_lit[keep], c_lit[keep], who[keep]
     out[rows[r_lit], who] += truth.box_light * proximity(tl[r_lit, c_lit], rng[r_lit, 0])
 
