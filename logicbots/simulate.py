@@ -11,7 +11,6 @@ import json
 import math
 import os
 from dataclasses import replace
-from pathlib import Path
 from typing import IO, Callable, Sequence
 
 import numpy as np

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 import io
 import math
 from pathlib import Path
@@ -177,7 +178,7 @@ def test_mixed_population_runs_each_groups_netlist(tmp_path):
     sim, _ = prepare(None, mixed_scenario(tmp_path), seed=3, steps=50)
     out = io.StringIO()
     sim.run(on_tick=TraceWriter(sim, out))
-    lines = [__import__("json").loads(line) for line in out.getvalue().splitlines()]
+    lines = [json.loads(line) for line in out.getvalue().splitlines()]
     assert len(lines) == 50
     last = lines[-1]["robots"]
     assert [r["netlist"] for r in last] == ["avoid_goal_find"] * 3 + ["force_fast_stop"] * 2
@@ -209,7 +210,7 @@ def test_an_empty_group_keeps_records_aligned(tmp_path):
     assert driving_behavior(sim, rec) == ["-", "-"]
     TraceWriter(sim, out)(rec)
     vcd(rec)
-    robots = __import__("json").loads(out.getvalue())["robots"]
+    robots = json.loads(out.getvalue())["robots"]
     assert [r["netlist"] for r in robots] == ["force_fast_stop"] * 2
     assert vcd.group == 1 and vcd.lane == 1
     assert vcd.values[0].tolist() == [1, 0, 0, 0]  # left.1 left.0 right.1 right.0 = fast, stop
