@@ -144,17 +144,23 @@ def test_a_netlist_without_motors_stands_still():
 
 
 @pytest.mark.parametrize("path", [AGF, SUBSUMPTION], ids=lambda p: p.stem)
-def test_compiled_and_interpreter_give_the_same_run(path):
-    """The fast (compiled, all robots as lanes) and naive (per-robot interpreter) paths, end to end."""
+def test_compiled_and_interpreter_give_the_same_run(path, tmp_path):
+    """The fast (compiled, all robots as lanes) and naive (per-robot interpreter) paths, end to end.
+
+    With sensor noise, so both must also draw from the one Generator in the same order.
+    """
+    noisy = tmp_path / "noisy.yaml"
+    noisy.write_text("robots: 8\nnoise: 0.02\n")
     hashes = {}
     for evaluator in ("compiled", "interpreter"):
-        sim, _ = prepare(path, robots=8, seed=11, evaluator=evaluator)
+        sim, _ = prepare(path, noisy, seed=11, evaluator=evaluator)
         hashes[evaluator] = trace_hash(sim, 300)
     assert hashes["compiled"] == hashes["interpreter"]
 
 
-def test_same_seed_same_trace_other_seed_another():
-    runs = [trace_hash(prepare(AGF, seed=s, steps=200)[0], 200) for s in (5, 5, 6)]
+@pytest.mark.parametrize("path", [AGF, SUBSUMPTION], ids=lambda p: p.stem)
+def test_same_seed_same_trace_other_seed_another(path):
+    runs = [trace_hash(prepare(path, seed=s, steps=200)[0], 200) for s in (5, 5, 6)]
     assert runs[0] == runs[1]
     assert runs[0] != runs[2]
 
