@@ -176,3 +176,26 @@ def test_inputs_nothing_reads_get_no_pin():
     assert verify(read_jedec(exp.files["spare.jed"]), nl).ok
     with pytest.raises(FitError, match="'unused' is not needed by any output"):
         export_netlist(nl, pins={"unused": 5})
+
+
+def test_too_many_registers_is_refused_before_collapsing():
+    b = NetlistBuilder("many")
+    x = b.add_input("x", "s", ">", 0.5)
+    regs = [b.add(Op.DFF, (x,), 0, name=f"r{k}") for k in range(11)]
+    b.outputs.append(OutputSpec("y", b.add(Op.XOR, regs, name="y")))
+    with pytest.raises(FitError, match="needs at least 12 output cells \\(11 registers, 1 other outputs\\); the GAL16V8 has 8; "
+                                       "no supported device"):
+        export_netlist(b.build(), device="GAL16V8")
+
+
+def test_outputs_that_are_registers_share_the_register_pin():
+    nl = parity(2, registers=4)  # p, q0..q3 = r0..r3: 5 outputs + 4 registers
+    g22 = export_netlist(nl, device="GAL22V10").fit  # init 0 = power-up value: no inversion
+    assert {g22.pin_of(f"q{k}") for k in range(4)} == {g22.pin_of(f"r{k}") for k in range(4)}
+    assert sum(c.role in ("comb", "reg") for c in g22.cells) == 5
+    assert verify(read_jedec(export_netlist(nl, device="GAL22V10").files["par.jed"]), nl).ok
+    # On the GAL16V8 an init-0 register pin holds the complement, so q0 needs a cell of its own.
+    with pytest.raises(FitError, match="needs 2 input pins and 11 output pins"):
+        export_netlist(parity(2, registers=5), device="GAL16V8")
+    with pytest.raises(FitError, match="holds the register's complement"):
+        export_netlist(parity(2, registers=1), device="GAL16V8", pins={"q0": 18, "r0": 18})

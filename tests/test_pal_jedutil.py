@@ -117,11 +117,15 @@ def prove_equal(netlist, exp, device: str, tmp_path: Path) -> None:
         return pinval[pin]
 
     cols = tt.columns()
+    reg_pins = {pm.pins[netlist.net_names[n]] for n in netlist.dff_nets}
     for i, (name, kind) in enumerate(zip(tt.result_names, tt.result_kinds)):
         reg = name[:-1] if kind == "next" else None
         pin = pm.pins[reg or name]
         key = next(k for k in eqs if re.fullmatch(rf"[a-z]+{pin}", k))
         negated, registered, terms = eqs[key]
+        if kind == "output" and pin in reg_pins:  # an output that is a register: its pin
+            assert registered and np.array_equal(pinval[pin], cols[i]), name
+            continue
         assert registered == (kind == "next"), (name, key)
         if terms == []:
             assert cols[i].all() or not cols[i].any(), f"{name}: jedutil shows a constant, the netlist is not"

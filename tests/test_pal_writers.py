@@ -112,10 +112,14 @@ def check_sources(netlist, exp) -> None:
                 pinval[pm.pins[src]] = ~v if src in pm.inverted else v
         eqs = {lhs: (neg, reg, prods) for lhs, neg, reg, prods in equations(fmt, text)}
         by_pin = {p: n for n, p in names.items()}
+        reg_pins = {pm.pins[netlist.net_names[n]] for n in netlist.dff_nets}
         for i, (res, kind) in enumerate(zip(tt.result_names, tt.result_kinds)):
             signal = res[:-1] if kind == "next" else res
             chip_name = by_pin[pm.pins[signal]]
             neg, reg, prods = eqs[chip_name]
+            if kind == "output" and pm.pins[signal] in reg_pins:  # the register's own pin
+                assert reg and np.array_equal(pinval[pm.pins[signal]], cols[i]), (fmt, res)
+                continue
             assert reg == (kind == "next"), (fmt, chip_name)
             if prods is None:
                 val = np.ones(tt.n_rows, dtype=bool)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..ir import Netlist
+from ..ir import Netlist, Op
 from ..sim.truthtable import truth_table
 from .boolfunc import BoolFunc, from_table, var_bitsets
 
@@ -39,6 +39,9 @@ class Result:
     kind: str  # "output" or "register"
     fn: BoolFunc  # over Collapsed.sources
     init: int = 0  # registers: the value after reset
+    #: Outputs that *are* a register's present state: that register's name
+    #: (the fitter can drive the output from the register's own pin).
+    alias: str | None = None
 
 
 @dataclass(frozen=True)
@@ -80,7 +83,9 @@ def collapse(netlist: Netlist) -> Collapsed:
     for i, name in enumerate(tt.result_names):
         fn = BoolFunc(len(keep), _project(cols[i], k, keep))
         if tt.result_kinds[i] == "output":
-            results.append(Result(name, "output", fn))
+            net = netlist.outputs[i].net
+            alias = netlist.net_names[net] if netlist.cells[net].op is Op.DFF else None
+            results.append(Result(name, "output", fn, alias=alias))
         else:
             net = dffs[i - len(netlist.outputs)]
             results.append(Result(netlist.net_names[net], "register", fn, int(netlist.cells[net].param)))

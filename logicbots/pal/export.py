@@ -15,7 +15,8 @@ import numpy as np
 from ..errors import FitError
 from ..ir import Netlist
 from .collapse import collapse
-from .fit import Fit, fit, minimise_design
+from .devices import DEVICES
+from .fit import CapacityError, Fit, fit, minimise_design
 from .fusemap import fuses as fuse_map
 from .jedec import write_jedec
 from .writers import write_cupl, write_galasm, write_palasm, write_pinout
@@ -45,6 +46,7 @@ def export_netlist(
             raise FitError(f"unknown format '{f}' (choose from {', '.join(FORMATS)})")
     block = netlist.pins
     device = (device or (block.device if block else DEFAULT_DEVICE)).upper()
+    _check_cells(netlist, device)
     design = collapse(netlist)
     covers = minimise_design(design, method)
     pin_block = (block.device, dict(block.pins)) if block else None
@@ -68,6 +70,30 @@ def export_netlist(
         files[f"{base}.pds"] = write_palasm(fitted).encode()
     files[f"{base}.pinout.md"] = write_pinout(fitted, fz, f"{base}.jed").encode()
     return Export(fitted, fz, files, tuple(skipped))
+
+
+def _check_cells(netlist: Netlist, device: str) -> None:
+    """Refuse before collapsing when outputs and registers outnumber the output cells.
+
+    Every register and every output that is not a register needs a cell of
+    its own; checking that first gives the real reason (and not a truth table
+    too big to enumerate).
+    """
+    if device not in DEVICES:
+        return  # fit() names the unknown device
+    dffs = set(netlist.dff_nets)
+    others = sum(1 for o in netlist.outputs if o.net not in dffs)  # a register output may share its pin
+    need = others + len(dffs)
+    have = len(DEVICES[device].cells)
+    if need <= have:
+        return
+    other = [d.name for d in DEVICES.values() if len(d.cells) >= need and (d.has_registers or not netlist.dff_nets)]
+    hint = (f"; a {other[0]} has {len(DEVICES[other[0]].cells)} (--device {other[0]})" if other
+            else "; no supported device has that many: split the logic over several chips")
+    raise CapacityError(
+        f"'{netlist.name}' needs at least {need} output cells ({len(dffs)} registers, "
+        f"{others} other outputs); the {device} has {have}{hint}"
+    )
 
 
 def jedec_header(fitted: Fit) -> str:

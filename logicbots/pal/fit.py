@@ -232,7 +232,7 @@ def _requested_pins(
     by_pin: dict[int, str] = {}
     for name, pin in requested.items():
         where = block_loc if how[name] == "pal line" else None
-        if pin in by_pin:
+        if pin in by_pin and not _alias_pair(design, name, by_pin[pin]):
             other = by_pin[pin]
             raise FitError(f"pin {pin} is assigned to both '{other}' ({how[other]}) and '{name}' ({how[name]})",
                            where or (block_loc if how[other] == "pal line" else None))
@@ -243,6 +243,40 @@ def _requested_pins(
             what = "GND" if pin == dev.gnd_pin else "VCC"
             raise FitError(f"pin {pin} for '{name}' ({how[name]}) is {what} on the {dev.name}", where)
     return requested, how
+
+
+def _alias_pair(design: Collapsed, a: str, b: str) -> bool:
+    """True when one of the two is an output that is the other, a register."""
+    return any(r.kind == "output" and r.alias is not None and {r.name, r.alias} == {a, b}
+               for r in design.results)
+
+
+def _aliases(
+    design: Collapsed, dev: Device, requested: dict[str, int], how: dict[str, str]
+) -> dict[str, str]:
+    """Outputs that can be driven by their register's own pin: output → register.
+
+    Only when the pin holds the register's value itself (not its complement,
+    see :func:`_inverted`) and the pins asked for do not disagree.
+    """
+    regs = {r.name: r for r in design.registers}
+    out: dict[str, str] = {}
+    for r in design.outputs:
+        reg = regs.get(r.alias) if r.alias else None
+        if reg is None:
+            continue
+        pins = {requested[n] for n in (r.name, reg.name) if n in requested}
+        if _inverted(dev, reg):
+            if len(pins) == 1 and r.name in requested and reg.name in requested:
+                raise FitError(
+                    f"output '{r.name}' and register '{reg.name}' are both on pin {pins.pop()}, but on the "
+                    f"{dev.name} that pin holds the register's complement (init {reg.init}); give "
+                    f"'{r.name}' a pin of its own")
+            continue
+        if len(pins) > 1:
+            continue  # asked for two pins: the output gets a cell of its own
+        out[r.name] = reg.name
+    return out
 
 
 def _limit(dev: Device, mode: str | None, pin: int, registered: bool) -> int:
@@ -300,7 +334,16 @@ def _fit_mode(
     in_capable = _input_capable(dev, mode, registered_design)
     cell_pins = list(dev.cell_pins)
     inputs = [s for s in design.sources if s.kind != "state"]
-    results = list(design.results)
+    # Outputs that are registers ride on the register's pin (no cell of their own).
+    aliases = _aliases(design, dev, requested, how)
+    requested = dict(requested)
+    how = dict(how)
+    for out_name, reg in aliases.items():
+        if out_name in requested:
+            requested.setdefault(reg, requested[out_name])
+            how.setdefault(reg, how[out_name])
+            del requested[out_name]
+    results = [r for r in design.results if r.name not in aliases]
     # Check requested pins against this mode.
     for name, pin in requested.items():
         where = block_loc if how[name] == "pal line" else None
@@ -385,15 +428,20 @@ def _fit_mode(
             f"{'active high' if active_high else 'active low'}, {cover.method} cover"
             + (", stored inverted (power-up value)" if inverted else "")
         )
+    for out_name, reg in aliases.items():
+        assigned[out_name] = assigned[reg]
+        how[out_name] = f"pin of register '{reg}'"
     uses = []
     kinds = {s.name: s for s in design.sources if s.kind != "state"}
     for name, pin in assigned.items():
         if name in kinds:
             uses.append(PinUse(pin, name, kinds[name].kind, how[name], kinds[name].note))
+        elif name in aliases:
+            uses.append(PinUse(pin, name, "output", how[name]))
         else:
             r = next(r for r in results if r.name == name)
             uses.append(PinUse(pin, name, r.kind, how[name], inverted=polar[name][0]))
-    uses.sort(key=lambda u: u.pin)
+    uses.sort(key=lambda u: (u.pin, u.role != "register"))
     explain.extend(f"pin {u.pin} = {u.signal} ({u.how})" for u in uses)
     return tuple(uses), tuple(cells), explain
 

@@ -49,5 +49,7 @@ def _description(fit: Fit, names: dict[str, str]) -> list[str]:
     out.append("Chip names of the netlist signals:")
     for use in fit.pins:
         extra = " (pin holds the complement: power-up value)" if use.inverted else ""
+        if use.how.startswith("pin of register"):
+            extra = f" (output: the {use.how})"
         out.append(f"  pin {use.pin:>2}  {names[use.signal]:<8} = {use.signal}{extra}")
     return out

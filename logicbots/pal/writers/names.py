@@ -21,7 +21,11 @@ def chip_names(fit: Fit) -> dict[str, str]:
     """Netlist signal name → chip name (alphanumeric, at most 8 characters, unique)."""
     out: dict[str, str] = {}
     used: set[str] = {"CLK", "OE"}
+    by_pin: dict[int, str] = {}
     for use in fit.pins:
+        if use.pin in by_pin:  # an output riding on its register's pin shares the name
+            out[use.signal] = by_pin[use.pin]
+            continue
         base = re.sub(r"[^A-Za-z0-9]", "", use.signal) or "sig"
         base = base[:MAX_LEN]
         name = base
@@ -32,6 +36,7 @@ def chip_names(fit: Fit) -> dict[str, str]:
             k += 1
         used.add(name)
         out[use.signal] = name
+        by_pin[use.pin] = name
     return out
 
 
@@ -49,6 +54,14 @@ def pin_names(fit: Fit) -> dict[int, str]:
     for use in fit.pins:
         out[use.pin] = names[use.signal]
     return out
+
+
+def also_on_pin(fit: Fit) -> dict[int, list[str]]:
+    """Pin → netlist signals after the first on that pin (outputs that are registers)."""
+    seen: dict[int, list[str]] = {}
+    for use in fit.pins:
+        seen.setdefault(use.pin, []).append(use.signal)
+    return {p: names[1:] for p, names in seen.items() if len(names) > 1}
 
 
 def product_text(product, names: dict[int, str], and_op: str, not_op: str, true: str) -> str:

@@ -12,8 +12,8 @@ import numpy as np
 
 from ...ir import MOTOR_COMMANDS
 from ..chipsim import Chip
-from ..fit import Fit
-from .names import chip_names, pin_names
+from ..fit import Fit, PinUse
+from .names import also_on_pin, chip_names, pin_names
 
 
 def write_pinout(fit: Fit, fuses: np.ndarray, jed_name: str) -> str:
@@ -21,7 +21,10 @@ def write_pinout(fit: Fit, fuses: np.ndarray, jed_name: str) -> str:
     d = fit.design
     names = chip_names(fit)
     pins = pin_names(fit)
-    uses = {u.pin: u for u in fit.pins}
+    uses: dict[int, PinUse] = {}
+    for u in fit.pins:
+        uses.setdefault(u.pin, u)  # the register, when an output rides on its pin
+    extra = also_on_pin(fit)
     out_notes = dict(d.output_notes)
     chip = Chip(dev, fuses)
     mode = f", {fit.mode} mode" if fit.mode else ""
@@ -56,8 +59,11 @@ def write_pinout(fit: Fit, fuses: np.ndarray, jed_name: str) -> str:
                 row = (names[u.signal], f"`{u.signal}`", "output", what)
             else:
                 inv = "; the pin holds its complement (power-up value)" if u.inverted else ""
+                drives = [out_notes.get(n, f"output `{n}`") for n in extra.get(p, ())]
+                what = ("; also the output " + ", ".join(f"`{n}`" for n in extra[p]) + ": " + "; ".join(drives)
+                        if drives else "; may be left open")
                 row = (names[u.signal], f"`{u.signal}`", "registered output",
-                       f"register state, fed back inside the chip; may be left open{inv}")
+                       f"register state, fed back inside the chip{what}{inv}")
         elif p == dev.gnd_pin:
             row = ("GND", "", "power", "0 V")
         elif p == dev.vcc_pin:
