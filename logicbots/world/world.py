@@ -32,7 +32,7 @@ import pymunk.batch as pb
 
 from ..errors import ScenarioError
 from ..ir import SensorSpec
-from .scenario import Scenario
+from .scenario import Scenario, Speeds
 from .sensing import Ambient, ContactSet, GroundTruth, Plan, resolve_specs, sense_fast
 from . import reference
 
@@ -332,7 +332,8 @@ class World:
     # ------------------------------------------------------------------ public
 
     @property
-    def speeds(self):  # noqa: ANN201 - the scenario's Speeds
+    def speeds(self) -> Speeds:
+        """The scenario's wheel speeds per motor command (diameters per tick)."""
         return self.scenario.speeds
 
     def truth(self) -> GroundTruth:
@@ -385,6 +386,8 @@ class World:
         """The digested sensor list, cached by identity (the tick loop passes the same list)."""
         hit = self._plans.get(id(specs))
         if hit is None or hit[0] is not specs:
+            if len(self._plans) >= 64:  # callers passing fresh lists: keep the cache small
+                self._plans.clear()
             hit = (specs, Plan.of(self.resolve_specs(specs)))
             self._plans[id(specs)] = hit
         return hit[1]
@@ -406,11 +409,10 @@ class World:
         mid = self.headings + spin * dt / 2
         self.command = forward
         if self.sensing == "fast":
-            ctrl = self._vel[self._rows_ctrl]
+            ctrl = self._vel[self._rows_ctrl]  # a view: rows written by the next step()
             ctrl[:, 0] = forward / dt * np.cos(mid)
             ctrl[:, 1] = forward / dt * np.sin(mid)
             ctrl[:, 2] = spin
-            self._vel[self._rows_ctrl] = ctrl
         else:
             for k, c in enumerate(self.controls):
                 v = float(forward[k]) / dt
