@@ -44,7 +44,6 @@ from .devices import (
     G22_SP_ROW,
     GAL16V8,
     GAL22V10,
-    PAL16L8,
     Device,
     columns,
     g16_index,
@@ -136,70 +135,60 @@ class Chip:
 
         ``inputs`` maps pin → bool array (lanes); an output pin that is not
         driven reads its ``inputs`` entry (0 if none).  /OE (pin 11 on a
-        registered GAL16V8) is taken from ``inputs`` too, low when absent.
+        registered GAL16V8) is taken from ``inputs`` too, low when absent.  A
+        register missing from ``q`` holds 0 (its power-up content).
         """
-        lanes = len(next(iter(inputs.values()))) if inputs else len(next(iter(q.values()), np.zeros(1)))
-        dev = self.device
+        arrays = [*inputs.values(), *q.values()]
+        lanes = len(arrays[0]) if arrays else 1
         zeros = np.zeros(lanes, dtype=bool)
-        pins: dict[int, np.ndarray] = {p: np.asarray(v, dtype=bool) for p, v in inputs.items()}
-        feedback_q: dict[int, np.ndarray] = {}
+        pins = {p: np.asarray(v, dtype=bool) for p, v in inputs.items()}
+        oe = None
+        if self.device is GAL16V8 and self.mode == "registered":
+            oe = ~pins.get(self.device.oe_pin, zeros)
+        q = {p: q.get(p, zeros) for p in self.registered_pins}
+        feedback_q = {p: ~q[p] for p in self.registered_pins}  # /Q on both GALs
         values: dict[int, np.ndarray] = {}
         driven: dict[int, np.ndarray] = {}
-        oe = ~pins.get(dev.oe_pin, zeros) if (dev is GAL16V8 and self.mode == "registered") else None
-        for cell in self.cells:
-            if cell.kind == "reg":
-                out = self.register_pin(cell, q[cell.pin])
-                en = oe
-                feedback_q[cell.pin] = ~q[cell.pin]  # feedback is /Q on both GALs
-                if en is None:  # 22V10: enable row, decided below
-                    continue
-                values[cell.pin] = np.where(en, out, pins.get(cell.pin, zeros))
-                driven[cell.pin] = en.copy()
-        settled = np.ones(lanes, dtype=bool)
+        changed = zeros
         prev = None
         for _ in range(len(self.cells) + 2):
-            colvals = self._columns(pins, values, feedback_q, zeros, lanes)
-            rows = self._rows(colvals)
+            rows = self._rows(self._columns(pins, values, feedback_q, zeros, lanes))
             for cell in self.cells:
-                if cell.kind == "input":
-                    values[cell.pin] = pins.get(cell.pin, zeros)
-                    driven[cell.pin] = zeros
-                    continue
-                if cell.kind == "reg" and oe is not None:
-                    continue
-                en = rows[cell.enable_row] if cell.enable_row is not None else ~zeros
-                if cell.kind == "reg":
-                    out = self.register_pin(cell, q[cell.pin])
-                else:
-                    s = np.any(rows[list(cell.rows)], axis=0)
-                    out = s if cell.xor else ~s
-                    if dev is PAL16L8:
-                        out = ~s
-                values[cell.pin] = np.where(en, out, pins.get(cell.pin, zeros))
-                driven[cell.pin] = en
+                values[cell.pin], driven[cell.pin] = self._drive(cell, rows, q, pins.get(cell.pin, zeros), oe)
             snapshot = np.stack([values[c.pin] for c in self.cells])
-            if prev is not None and np.array_equal(snapshot, prev):
-                break
+            if prev is not None:
+                changed = np.any(snapshot != prev, axis=0)
+                if not changed.any():
+                    break
             prev = snapshot
-        else:
-            settled = np.all(snapshot == prev, axis=0)
-        colvals = self._columns(pins, values, feedback_q, zeros, lanes)
-        rows = self._rows(colvals)
+        rows = self._rows(self._columns(pins, values, feedback_q, zeros, lanes))
         next_q: dict[int, np.ndarray] = {}
         for cell in self.cells:
             if cell.kind != "reg":
                 continue
             s = np.any(rows[list(cell.rows)], axis=0)
-            if dev is GAL16V8:
-                d = ~s if cell.xor else s  # so that pin = /Q = sum when XOR = 1
+            if self.device is GAL16V8:
+                next_q[cell.pin] = ~s if cell.xor else s  # so that pin = /Q = sum when XOR = 1
             else:
-                d = s
-                d = np.where(rows[G22_SP_ROW], True, d)
-            next_q[cell.pin] = d
-        if dev is GAL22V10 and next_q:
-            reset = rows[G22_AR_ROW]
-            next_q = {p: np.where(reset, False, d) for p, d in next_q.items()}
-        return Tick(values, driven, next_q, settled)
+                preset = rows[G22_SP_ROW]
+                next_q[cell.pin] = (s | preset) & ~rows[G22_AR_ROW]
+        return Tick(values, driven, next_q, ~changed)
+
+    def _drive(
+        self, cell: CellConfig, rows: np.ndarray, q: dict[int, np.ndarray], external: np.ndarray,
+        oe: np.ndarray | None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(pin value, driven) of one cell; an undriven pin reads ``external``."""
+        if cell.kind == "input":
+            return external, np.zeros_like(external)
+        if cell.kind == "reg":
+            enable = oe if oe is not None else rows[cell.enable_row]
+            out = self.register_pin(cell, q[cell.pin])
+        else:
+            enable = rows[cell.enable_row] if cell.enable_row is not None else np.ones_like(external)
+            s = np.any(rows[list(cell.rows)], axis=0)
+            out = s if cell.xor else ~s
+        return np.where(enable, out, external), enable
 
     def _columns(self, pins, values, feedback_q, zeros, lanes) -> np.ndarray:
         colvals = np.zeros((self.device.n_cols, lanes), dtype=bool)
