@@ -199,3 +199,11 @@ def test_outputs_that_are_registers_share_the_register_pin():
         export_netlist(parity(2, registers=5), device="GAL16V8")
     with pytest.raises(FitError, match="holds the register's complement"):
         export_netlist(parity(2, registers=1), device="GAL16V8", pins={"q0": 18, "r0": 18})
+
+
+def test_exact_method_refuses_wide_functions():
+    nl = wide(13, 1)
+    with pytest.raises(FitError, match="at most 12 variables; 'o0' has 13"):
+        export_netlist(nl, method="exact")
+    f = export_netlist(nl, method="heuristic").fit
+    assert f.cell(f.pin_of("o0")).method == "heuristic"

@@ -26,7 +26,7 @@ from ..errors import FitError, SourceLoc, did_you_mean
 from .boolfunc import Cube
 from .collapse import Collapsed, Result
 from .devices import DEVICES, GAL16V8, GAL22V10, PAL16L8, Device
-from .minimise import Cover, minimise
+from .minimise import EXACT_HARD_LIMIT, Cover, minimise
 
 #: (pin, positive): the pin's logic value, or its complement.
 Literal = tuple[int, bool]
@@ -100,6 +100,9 @@ class Minimised:
 def minimise_design(design: Collapsed, method: str = "auto") -> Minimised:
     high, low = {}, {}
     for r in design.results:
+        if method == "exact" and r.fn.n > EXACT_HARD_LIMIT:
+            raise FitError(f"--method exact takes functions of at most {EXACT_HARD_LIMIT} variables; "
+                           f"'{r.name}' has {r.fn.n} (use --method auto or heuristic)")
         high[r.name] = minimise(r.fn, method)
         low[r.name] = minimise(r.fn.complement(), method)
     return Minimised(high, low)

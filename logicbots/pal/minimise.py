@@ -21,6 +21,8 @@ from .boolfunc import BoolFunc, Cube, cube_bits, minterms, n_literals, universe,
 
 #: Functions with at most this many variables are minimised exactly.
 EXACT_MAX_VARS = 8
+#: ``method="exact"`` is refused above this many variables (prime generation blows up).
+EXACT_HARD_LIMIT = 12
 #: Branch-and-bound nodes before the exact cover settles for its best so far.
 EXACT_NODE_BUDGET = 2_000
 
