@@ -149,7 +149,7 @@ def random_specs(rng: np.random.Generator, n: int) -> list[SensorSpec]:
     return out
 
 
-@pytest.mark.parametrize("n_robots, size", [(30, 16), (90, 20)])  # all-pairs and grid paths
+@pytest.mark.parametrize("n_robots, size", [(8, 11), (30, 16), (90, 20)])  # scalar, all-pairs, grid paths
 def test_fast_sensing_matches_pymunk_queries(n_robots, size):
     scenario = parse_scenario(f"arena: {{size: {size}}}\nrobots: {n_robots}\nambient: {{variation: 0.1}}\n")
     fast = World(scenario, np.random.default_rng(4))
@@ -167,7 +167,8 @@ def test_fast_sensing_matches_pymunk_queries(n_robots, size):
             w.drive(speeds[0], speeds[1])
             w.step()
     assert worst < 1e-9, worst
-    assert (seen > 0).all()  # every sensor read something during the run
+    # Every sensor read something during the run (bumpers may stay untouched in the smallest crowd).
+    assert all(seen[k] > 0 for k, s in enumerate(specs) if s.kind != "switch" or n_robots > 10), seen
     assert fast.collisions == ref.collisions > 0
 
 

@@ -35,6 +35,7 @@ from ..ir import SensorSpec
 from .scenario import Scenario, Speeds
 from .sensing import Ambient, ContactSet, GroundTruth, Plan, resolve_specs, sense_fast
 from . import reference
+from .scalar import SCALAR_BELOW, sense_scalar
 
 #: Collision categories.
 CAT_ROBOT, CAT_BOX, CAT_WALL = 1, 2, 4
@@ -69,7 +70,8 @@ class World:
     """A scenario made physical.  ``rng`` is the only source of randomness.
 
     ``sensing="fast"`` reads state through ``pymunk.batch`` and computes all
-    sensors with numpy; ``sensing="reference"`` reads and writes body by body
+    sensors with numpy (in plain floats below ``SCALAR_BELOW`` robots, where
+    numpy's per-call cost dominates); ``sensing="reference"`` reads and writes body by body
     and senses with per-robot pymunk queries — the naive baseline, and the
     independent implementation the tests hold the fast one against.
     """
@@ -365,7 +367,8 @@ class World:
         idx = self._all if robots is None else np.asarray(robots, dtype=np.int64)
         plan = self._plan(specs)
         if self.sensing == "fast":
-            out = sense_fast(plan, self.truth(), self.ambient, idx)
+            fast = sense_scalar if self.n_robots < SCALAR_BELOW else sense_fast
+            out = fast(plan, self.truth(), self.ambient, idx)
         else:
             out = reference.sense(self, plan.specs, idx)
         if plan.noise or self.scenario.noise > 0:
