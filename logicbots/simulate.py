@@ -8,7 +8,6 @@ capture) lives here.
 from __future__ import annotations
 
 import json
-import math
 import os
 from dataclasses import replace
 from typing import IO, Callable, Sequence
@@ -16,7 +15,7 @@ from typing import IO, Callable, Sequence
 import numpy as np
 
 from .errors import LogicbotsError
-from .export.vcd import write_vcd
+from .export.vcd import timescale, write_vcd
 from .ir import MOTOR_COMMANDS, Netlist
 from .lang import load_netlist
 from .run import RunSummary, Simulation, TickRecord
@@ -174,6 +173,10 @@ class VcdRecorder:
         c = sim.controllers[self.group]
         self.lane = int(np.flatnonzero(c.robots == robot)[0])
         self.netlist = c.netlist
+        try:
+            timescale(sim.world.dt)  # refused before the run, not after it
+        except ValueError as err:
+            raise LogicbotsError(f"--vcd: {err}") from None
         nets = vcd_nets(c.netlist)
         row = {net: k for k, net in enumerate(c.probe_nets)}
         missing = [n for n in nets if n not in row]
@@ -187,21 +190,12 @@ class VcdRecorder:
         self.values.append(record.probes[self.group][self.rows, self.lane].astype(np.uint8))
 
     def write(self, path: str | os.PathLike) -> None:
-        """The VCD file, one time unit per tick (the tick length where VCD can say it)."""
+        """The VCD file, each tick ``world.dt`` seconds after the last (``export.vcd.timescale``)."""
         values = np.array(self.values, dtype=np.uint8).reshape(len(self.values), len(self.names))
         try:
-            write_vcd(path, self.names, values, timescale=vcd_timescale(self.sim.world.dt), scope=self.netlist.name)
+            write_vcd(path, self.names, values, self.sim.world.dt, scope=self.netlist.name)
         except OSError as err:
             raise LogicbotsError(f"cannot write {os.fspath(path)}: {err.strerror}") from None
-
-
-def vcd_timescale(dt: float) -> str:
-    """``dt`` seconds as a VCD timescale (1, 10 or 100 of s..fs); ``"1 ms"`` if none is exact."""
-    for exp, unit in ((0, "s"), (-3, "ms"), (-6, "us"), (-9, "ns"), (-12, "ps"), (-15, "fs")):
-        for mult in (1, 10, 100):
-            if math.isclose(dt, mult * 10.0**exp, rel_tol=1e-9):
-                return f"{mult} {unit}"
-    return "1 ms"
 
 
 def fan_out(callbacks: Sequence[Callable[[TickRecord], None]]) -> Callable[[TickRecord], None]:
@@ -224,5 +218,4 @@ __all__ = [
     "load_population",
     "prepare",
     "vcd_nets",
-    "vcd_timescale",
 ]

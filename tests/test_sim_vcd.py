@@ -1,4 +1,4 @@
-"""The VCD writer: exact structure, and a tiny reader recovers every value."""
+"""The VCD writer: exact structure and time stamps, and a tiny reader recovers every value."""
 
 from __future__ import annotations
 
@@ -7,11 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from logicbots.export.vcd import _identifier, format_vcd, write_vcd
+from logicbots.export.vcd import _identifier, format_vcd, timescale, write_vcd
 
 
-def read_vcd(text: str) -> tuple[str, list[str], np.ndarray]:
-    """Parse our subset of VCD: returns (timescale, names, values per tick)."""
+def read_vcd(text: str, step: int = 1) -> tuple[str, list[str], np.ndarray]:
+    """Parse our subset of VCD, ticks ``step`` time units apart: (timescale, names, values per tick)."""
     tokens = text.split()
     timescale, names, codes = "", [], []
     i = 0
@@ -36,7 +36,9 @@ def read_vcd(text: str) -> tuple[str, list[str], np.ndarray]:
         if tok in ("$dumpvars", "$end"):
             continue
         if tok.startswith("#"):
-            t = int(tok[1:])
+            stamp = int(tok[1:])
+            assert stamp % step == 0, stamp
+            t = stamp // step
             assert t >= time
             while len(rows) < t:
                 rows.append(list(current))
@@ -48,7 +50,7 @@ def read_vcd(text: str) -> tuple[str, list[str], np.ndarray]:
 
 
 def test_exact_text():
-    text = format_vcd(["a", "b c"], np.array([[0, 1], [0, 1], [1, 1], [1, 0]]), "10 ms", "bot")
+    text = format_vcd(["a", "b c"], np.array([[0, 1], [0, 1], [1, 1], [1, 0]]), 0.01, "bot")
     assert text == (
         "$version logicbots $end\n"
         "$timescale 10 ms $end\n"
@@ -76,18 +78,57 @@ def test_identifiers_are_unique_printable():
 def test_round_trip(ticks, n, seed):
     values = (np.random.default_rng(seed).random((ticks, n)) < 0.3).astype(int)
     names = [f"s{k}" for k in range(n)]
-    timescale, got_names, got = read_vcd(format_vcd(names, values, "1 us"))
-    assert timescale == "1 us" and got_names == names
+    unit, got_names, got = read_vcd(format_vcd(names, values, 1e-6))
+    assert unit == "1 us" and got_names == names
     assert np.array_equal(got, values)
 
 
 def test_write_vcd_and_bad_arguments(tmp_path):
     path = tmp_path / "t.vcd"
-    write_vcd(path, ["x"], np.array([[1], [0]], dtype=bool))
+    write_vcd(path, ["x"], np.array([[1], [0]], dtype=bool), 0.001)
     assert read_vcd(path.read_text())[2].tolist() == [[1], [0]]
     with pytest.raises(ValueError, match="shape"):
-        format_vcd(["x", "y"], np.zeros((3, 1)))
+        format_vcd(["x", "y"], np.zeros((3, 1)), 0.1)
     with pytest.raises(ValueError, match="0 or 1"):
-        format_vcd(["x"], np.array([[2]]))
-    with pytest.raises(ValueError, match="timescale"):
-        format_vcd(["x"], np.zeros((1, 1)), "3 ms")
+        format_vcd(["x"], np.array([[2]]), 0.1)
+    for bad in (0.0, -0.1, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="positive number of seconds"):
+            format_vcd(["x"], np.zeros((1, 1)), bad)
+    with pytest.raises(ValueError, match="whole number of femtoseconds"):
+        format_vcd(["x"], np.zeros((1, 1)), 1 / 3)
+
+
+@pytest.mark.parametrize(
+    "tick, unit, step",
+    [
+        (1.0, "1 s", 1),
+        (0.1, "100 ms", 1),
+        (0.05, "10 ms", 5),
+        (0.025, "1 ms", 25),
+        (0.5, "100 ms", 5),
+        (250.0, "10 s", 25),
+        (0.0333, "100 us", 333),
+        (2e-15, "1 fs", 2),
+    ],
+)
+def test_timescale_is_the_largest_unit_dividing_the_tick(tick, unit, step):
+    assert timescale(tick) == (unit, step)
+
+
+@pytest.mark.parametrize(
+    "tick, unit, stamps",
+    [
+        (0.1, "100 ms", ["#0", "#2", "#3", "#4"]),
+        (0.05, "10 ms", ["#0", "#10", "#15", "#20"]),
+        (0.025, "1 ms", ["#0", "#50", "#75", "#100"]),
+        (1.0, "1 s", ["#0", "#2", "#3", "#4"]),
+    ],
+)
+def test_time_stamps_advance_by_the_tick(tick, unit, stamps):
+    """Rows 0..3 change at rows 2 and 3; the last stamp closes row 3: all in whole units."""
+    text = format_vcd(["a", "b"], np.array([[0, 1], [0, 1], [1, 1], [1, 0]]), tick)
+    lines = text.splitlines()
+    assert f"$timescale {unit} $end" in lines
+    assert [line for line in lines if line.startswith("#")] == stamps
+    step = int(stamps[-1][1:]) // 4
+    assert read_vcd(text, step)[2].tolist() == [[0, 1], [0, 1], [1, 1], [1, 0]]

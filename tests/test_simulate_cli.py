@@ -151,6 +151,29 @@ def test_vcd_matches_the_trace_for_that_robot(tmp_path, capsys):
     assert "$timescale 100 ms $end" in vcd.read_text()  # dt = 0.1 s a tick
 
 
+@pytest.mark.parametrize(
+    "dt, unit, step", [(0.1, "100 ms", 1), (0.05, "10 ms", 5), (0.025, "1 ms", 25), (1.0, "1 s", 1)]
+)
+def test_vcd_time_is_the_scenario_tick(tmp_path, capsys, dt, unit, step):
+    """A tick of dt seconds is ``step`` units of the largest VCD unit dividing dt."""
+    scenario, vcd = tmp_path / "dt.yaml", tmp_path / "r.vcd"
+    scenario.write_text(f"robots: 2\nphysics: {{dt: {dt}}}\n")
+    run_json(capsys, AGF, "--scenario", str(scenario), "--steps", "30", "--seed", "3", "--vcd", str(vcd))
+    lines = vcd.read_text().splitlines()
+    assert f"$timescale {unit} $end" in lines
+    stamps = [int(line[1:]) for line in lines if line.startswith("#")]
+    assert stamps[0] == 0 and stamps[-1] == 30 * step
+    assert len(stamps) > 2 and all(t % step == 0 for t in stamps)
+
+
+def test_vcd_refuses_a_tick_it_cannot_write_before_running(tmp_path, capsys):
+    scenario = tmp_path / "third.yaml"
+    scenario.write_text("robots: 1\nphysics: {dt: 0.3333333333333333}\n")
+    assert main(["simulate", AGF, "--scenario", str(scenario), "--steps", "3", "--vcd", str(tmp_path / "x.vcd")]) == 1
+    assert "error: --vcd: a tick of 0.3333333333333333 s is not a whole number of femtoseconds" in capsys.readouterr().err
+    assert not (tmp_path / "x.vcd").exists()
+
+
 def test_vcd_robot_out_of_range(tmp_path, capsys):
     assert main(["simulate", AGF, "--vcd", str(tmp_path / "x.vcd"), "--robot", "5", "--steps", "3"]) == 1
     err = capsys.readouterr().err
