@@ -189,3 +189,24 @@ def test_drive_checks_shape():
     w = World(default_scenario(), np.random.default_rng(0))
     with pytest.raises(ValueError, match="5 wheel speeds"):
         w.drive(np.zeros(4), np.zeros(4))
+
+
+def test_contact_reading_paths_agree():
+    # The plain-Python path (few arbiters) and the numpy path give the same
+    # bump switches and the same collision count on the same crowd.
+    s = parse_scenario("arena: {size: 14}\nrobots: 40\n")
+    bump = (SensorSpec("bump", "switch", 0, 120, 1), SensorSpec("back", "switch", 180, 120, 1))
+    worlds = [World(s, np.random.default_rng(6)), World(s, np.random.default_rng(6))]
+    worlds[0].FEW_CONTACTS = 10**9
+    worlds[1].FEW_CONTACTS = -1
+    fired = 0
+    for _ in range(150):
+        readings = [w.sense(bump) for w in worlds]
+        assert readings[0].tolist() == readings[1].tolist()
+        fired += int(readings[0].sum())
+        for w in worlds:
+            left = np.where(readings[0][0] > 0.5, -0.05, 0.1)
+            w.drive(left, np.full(40, 0.1))
+            w.step()
+    assert worlds[0].collisions == worlds[1].collisions > 50
+    assert fired > 100

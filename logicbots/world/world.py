@@ -76,6 +76,9 @@ class World:
     independent implementation the tests hold the fast one against.
     """
 
+    #: Up to this many arbiters, contacts are read in plain Python.
+    FEW_CONTACTS = 64
+
     def __init__(
         self,
         scenario: Scenario,
@@ -267,6 +270,7 @@ class World:
         order = np.argsort(ids[: 1 + self.n_robots], kind="stable")
         self._id_sorted = ids[: 1 + self.n_robots][order]
         self._id_code = codes[order]
+        self._code_dict = dict(zip(ids[: 1 + self.n_robots].tolist(), codes.tolist()))
         return ids
 
     # ------------------------------------------------------------------ state
@@ -306,6 +310,9 @@ class World:
             self._pairs_prev = self._pairs_prev[:0]
             return
         normals = np.frombuffer(buf.float_buf()).reshape(-1, 2)
+        if len(ints) <= self.FEW_CONTACTS:
+            self._few_contacts(ints.tolist(), normals.ravel().tolist())
+            return
         a = self._code_of(ints[touching, 0].astype(np.uint64))
         b = self._code_of(ints[touching, 1].astype(np.uint64))
         normal = normals[touching]
@@ -324,6 +331,28 @@ class World:
         else:
             self.collisions += len(keys)
         self._pairs_prev = keys
+
+    def _few_contacts(self, rows: list, flat_normals: list) -> None:
+        """``_read_contacts`` in plain Python: a few dozen arbiters cost less this way."""
+        n = self.n_robots
+        wall = n + 1
+        code = self._code_dict
+        robot, nx, ny, keys = [], [], [], set()
+        for r, (ia, ib, count) in enumerate(rows):
+            if not count:
+                continue
+            a, b = code.get(ia, wall), code.get(ib, wall)
+            if a >= n and b >= n:
+                continue
+            x, y = flat_normals[2 * r], flat_normals[2 * r + 1]
+            if a < n:
+                robot.append(a), nx.append(x), ny.append(y)
+            if b < n:
+                robot.append(b), nx.append(-x), ny.append(-y)
+            keys.add(min(a, b) * (n + 2) + max(a, b))
+        self.contacts = ContactSet(np.array(robot, dtype=np.int64), np.array(nx), np.array(ny))
+        self.collisions += len(keys - set(self._pairs_prev.tolist()))
+        self._pairs_prev = np.array(sorted(keys), dtype=np.int64)
 
     def _code_of(self, ids: np.ndarray) -> np.ndarray:
         pos = np.searchsorted(self._id_sorted, ids)
