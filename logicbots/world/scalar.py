@@ -136,25 +136,30 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
             dist = math.hypot(vx, vy)
             wx, wy = ca * vx - sa * vy, sa * vx + ca * vy
             for k in box_rows:
+                if dist - RADIUS > rng[k]:
+                    continue  # every point of the box is out of this sensor's range
                 if dist == 0 or wx * ax[k] + wy * ay[k] >= dist * ch[k]:
-                    tb, qx, qy = dist, px + wx, py + wy
+                    tb, qx, qy = dist, px + wx, py + wy  # no edge ray can come closer
                 else:
                     tb, qx, qy = INF, px + wx, py + wy
-                for sgn in (1.0, -1.0):
-                    ex = ax[k] * ce[k] + sgn * ay[k] * sh[k]
-                    ey = ay[k] * ce[k] - sgn * ax[k] * sh[k]
-                    te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
-                    if te < tb:
-                        tb, qx, qy = te, px + te * ex, py + te * ey
+                    for sgn in (1.0, -1.0):
+                        ex = ax[k] * ce[k] + sgn * ay[k] * sh[k]
+                        ey = ay[k] * ce[k] - sgn * ax[k] * sh[k]
+                        te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
+                        if te < tb:
+                            tb, qx, qy = te, px + te * ex, py + te * ey
                 if k in obstacle:
                     if tb < t[k]:
                         t[k] = tb
                 elif tb - RADIUS <= rng[k]:
                     lit.append((k, tb, qx, qy))
 
-        if obstacle and min(px, size - px, py, size - py) <= wall_reach:
+        edge = min(px, size - px, py, size - py)
+        if obstacle and edge <= wall_reach:
             faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))
             for k in obstacle:
+                if edge - RADIUS > rng[k]:
+                    continue
                 best = t[k]
                 edges_k = (
                     (ax[k] * ce[k] + ay[k] * sh[k], ay[k] * ce[k] - ax[k] * sh[k]),
