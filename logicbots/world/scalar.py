@@ -55,6 +55,31 @@ def _prox(t: float, rng: float) -> float:
     return 1.0 - gap / rng if gap <= rng else 0.0
 
 
+_LISTS: dict[int, tuple] = {}
+
+
+def _lists(plan: Plan) -> tuple:
+    """The plan's arrays as Python lists, made once per plan (it is reused every tick)."""
+    hit = _LISTS.get(id(plan))
+    if hit is None or hit[0] is not plan:
+        if len(_LISTS) >= 64:
+            _LISTS.clear()
+        lists = (
+            [s.kind for s in plan.specs],
+            plan.off.tolist(),
+            plan.cos_half[:, 0].tolist(),
+            plan.cos_edge[:, 0].tolist(),
+            plan.sin_half[:, 0].tolist(),
+            plan.range.tolist(),
+            plan.robot_rows.tolist(),
+            set(plan.obstacle_rows.tolist()),
+            plan.box_rows.tolist(),
+            plan.light_rows.tolist(),
+        )
+        hit = _LISTS[id(plan)] = (plan, lists)
+    return hit[1]
+
+
 def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) -> np.ndarray:
     """Readings (len(specs), len(idx)), equal to ``sensing.sense_fast`` to rounding."""
     specs = plan.specs
@@ -66,16 +91,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
     ys = truth.positions[:, 1].tolist()
     hs = truth.headings.tolist()
     n_all = len(xs)
-    kinds = [s.kind for s in specs]
-    off = plan.off.tolist()
-    ch = plan.cos_half[:, 0].tolist()
-    ce = plan.cos_edge[:, 0].tolist()
-    sh = plan.sin_half[:, 0].tolist()
-    rng = plan.range.tolist()
-    robot_rows = plan.robot_rows.tolist()
-    obstacle = set(plan.obstacle_rows.tolist())
-    box_rows = plan.box_rows.tolist()
-    light_rows = plan.light_rows.tolist()
+    kinds, off, ch, ce, sh, rng, robot_rows, obstacle, box_rows, light_rows = _lists(plan)
     reach = max((rng[k] for k in robot_rows), default=0.0) + 2 * RADIUS
     box_far = truth.box_size * math.sqrt(0.5) + max((rng[k] for k in box_rows), default=0.0) + RADIUS
     wall_reach = max((rng[k] for k in obstacle), default=0.0) + RADIUS
@@ -200,7 +216,8 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                 if j == i:
                     continue
                 cx, cy = xs[j] - px, ys[j] - py
-                s = min(max((cx * sx + cy * sy) / length2, 0.0), 1.0)
+                s = (cx * sx + cy * sy) / length2
+                s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
                 mx, my = cx - s * sx, cy - s * sy
                 if mx * mx + my * my < R2:
                     shaded = True
