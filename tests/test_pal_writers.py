@@ -87,6 +87,19 @@ def _products(rhs: str, syn) -> list[list[tuple[str, bool]]] | None:
     return products
 
 
+def galasm_mode(text: str) -> str:
+    """The GAL16V8 mode GALasm 2.1 picks for a .pld (its pass-1 rules)."""
+    names = pin_names("galasm", text, 20)
+    eqs = equations("galasm", text)
+    outputs = {names[lhs]: reg for lhs, _, reg, _ in eqs}
+    used = {names[lit] for _, _, _, prods in eqs for p in (prods or []) for lit, _ in p}
+    if any(outputs.values()):
+        return "registered"
+    if any(p in (15, 16) for p in used if p not in outputs) or any(p in outputs for p in used):
+        return "complex"
+    return "simple"
+
+
 def check_sources(netlist, exp) -> None:
     tt = truth_table(netlist)
     rows = np.arange(tt.n_rows)
@@ -104,6 +117,8 @@ def check_sources(netlist, exp) -> None:
             assert lines[0] == dev.name and lines[1] == signature_text(netlist.name)
             assert "DESCRIPTION" in lines
             assert all(len(n) <= 8 and n.isalnum() for n in (lines[3] + " " + lines[4]).split())
+            if dev.name == "GAL16V8":
+                assert galasm_mode(text) == exp.fit.mode
         names = pin_names(fmt, text, dev.n_pins)
         pinval = {}
         for j, (src, kind) in enumerate(zip(tt.source_names, tt.source_kinds)):
@@ -152,3 +167,11 @@ def test_random_netlist_sources(netlist, device):
     except FitError:
         assume(False)
     check_sources(netlist, exp)
+
+
+def test_galasm_picks_our_mode_in_every_mode():
+    nl = load_netlist(ROOT / "netlists" / "avoid_goal_find.net")
+    for pins, mode in (({}, "simple"), ({"ir_l": 15, "right.1": 12}, "complex")):
+        exp = export_netlist(nl, pins=pins)
+        assert exp.fit.mode == mode
+        assert galasm_mode(exp.files["avoid_goal_find.pld"].decode()) == mode
