@@ -343,6 +343,8 @@ class Plan:
     box_rows: np.ndarray  # obstacle rows, then light rows
     obstacle_in_robot_rows: np.ndarray  # position of each obstacle row within robot_rows
     noise: tuple[tuple[int, float], ...]  # (row, sigma) from the specs' ``noise`` option
+    cos_off: np.ndarray  # (S, 1) cos and sin of each axis's offset from the heading
+    sin_off: np.ndarray
     cos_half: np.ndarray  # (S, 1) in-cone threshold; -2 for a full circle, so every direction is inside
     cos_edge: np.ndarray  # (S, 1) true cos(half), for turning the axis onto the edge rays
     sin_half: np.ndarray  # (S, 1)
@@ -379,6 +381,8 @@ class Plan:
             obstacle_in_robot_rows=np.searchsorted(robot_rows, obstacle_rows),
             noise=tuple((k, float(dict(s.options)["noise"])) for k, s in enumerate(specs) if "noise" in dict(s.options)),
             cos_half=np.array([[-2.0 if c[1] >= math.pi else math.cos(c[1])] for c in cones]).reshape(-1, 1),
+            cos_off=np.cos(np.array([c[0] for c in cones], dtype=np.float64)).reshape(-1, 1),
+            sin_off=np.sin(np.array([c[0] for c in cones], dtype=np.float64)).reshape(-1, 1),
             cos_edge=np.array([[math.cos(c[1])] for c in cones]).reshape(-1, 1),
             sin_half=np.array([[math.sin(c[1])] for c in cones]).reshape(-1, 1),
         )
@@ -420,8 +424,11 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
     n_all = len(truth.positions)
     x, y = truth.positions[:, 0], truth.positions[:, 1]
     px, py = x[idx], y[idx]
-    axis = truth.headings[idx][None, :] + plan.off[:, None]
-    ax, ay = np.cos(axis), np.sin(axis)
+    # Cone axes: the heading turned by each sensor's offset (two trig calls per robot, not per sensor).
+    heading = truth.headings[idx]
+    hc, hs = np.cos(heading)[None, :], np.sin(heading)[None, :]
+    oc, os_ = plan.cos_off, plan.sin_off
+    ax, ay = hc * oc - hs * os_, hs * oc + hc * os_
     ch, ce, sh = plan.cos_half, plan.cos_edge, plan.sin_half
     grid = None
     if n_all >= ALL_PAIRS_BELOW and (len(plan.robot_rows) or len(plan.light_rows)):
