@@ -22,60 +22,68 @@ AGF = ROOT / "netlists" / "avoid_goal_find.net"
 
 GOLDEN_AGF = """\
 robot avoid_goal_find
-sensor ir_l = infrared(45, fov=60, range=1.5)
-sensor ir_r = infrared(-45, fov=60, range=1.5)
+sensor ir_l = infrared(60, fov=90, range=1.5)
+sensor ir_r = infrared(-60, fov=90, range=1.5)
 sensor photo_l = light(25, fov=30, range=6, noise=0.05)
 sensor photo_r = light(-25, fov=30, range=6, noise=0.05)
+sensor near_l = light(25, fov=30, range=0.5)
+sensor near_r = light(-25, fov=30, range=0.5)
 sensor pushed = switch(180, fov=90, range=1)
 wire ir_l = ir_l < 0.05
 wire ir_r = ir_r < 0.05
 wire lit_l = photo_l > 0.3
 wire lit_r = photo_r > 0.3
-wire amb_l = photo_l > 0.2
-wire amb_r = photo_r > 0.2
+wire amb_l = photo_l > 0.15
+wire amb_r = photo_r > 0.15
+wire near_l = near_l > 1.1
+wire near_r = near_r > 1.1
 wire pushed = pushed > 0.5
-wire $7 = not(ir_l)
-wire $8 = not(lit_l)
-wire obst_l = and($7, $8)
-wire $10 = not(ir_r)
-wire $11 = not(lit_r)
-wire obst_r = and($10, $11)
+wire $9 = not(ir_l)
+wire $10 = not(lit_l)
+wire obst_l = and($9, $10)
+wire $12 = not(ir_r)
+wire $13 = not(lit_r)
+wire obst_r = and($12, $13)
 wire avoid.active = or(obst_l, obst_r, pushed)
-wire $14 = 1
-wire avoid.left.1 = mux(pushed, $14, obst_l)
+wire $16 = 1
+wire avoid.left.1 = mux(pushed, $16, obst_l)
 wire avoid.left.0 = buf(pushed)
-wire $17 = 0
-wire $18 = mux(obst_r, obst_l, $17)
 wire $19 = 0
-wire avoid.right.1 = mux(pushed, $19, obst_r)
+wire $20 = mux(obst_r, obst_l, $19)
 wire $21 = 0
-wire avoid.right.0 = mux(pushed, $21, $18)
+wire avoid.right.1 = mux(pushed, $21, obst_r)
+wire $23 = 0
+wire avoid.right.0 = mux(pushed, $23, $20)
 wire goal.active = or(lit_l, lit_r)
+wire $26 = or(near_l, near_r)
+wire goal.left.1 = mux($26, near_r, lit_r)
 wire goal.left.0 = 0
+wire $29 = or(near_l, near_r)
+wire goal.right.1 = mux($29, near_l, lit_l)
 wire goal.right.0 = 0
 wire find.active = 1
 wire find.left.0 = not(amb_r)
 wire find.left.1 = buf(amb_r)
 wire find.right.0 = not(amb_l)
 wire find.right.1 = buf(amb_l)
-wire $31 = not(avoid.active)
-wire $32 = not(goal.active)
-wire $33 = and(avoid.active, avoid.left.1)
-wire $34 = and($31, goal.active, lit_r)
-wire $35 = and($31, $32, find.left.1)
-wire drive.left.1 = or($33, $34, $35)
-wire $37 = and(avoid.active, avoid.left.0)
-wire $38 = and($31, goal.active, goal.left.0)
-wire $39 = and($31, $32, find.left.0)
-wire drive.left.0 = or($37, $38, $39)
-wire $41 = and(avoid.active, avoid.right.1)
-wire $42 = and($31, goal.active, lit_l)
-wire $43 = and($31, $32, find.right.1)
-wire drive.right.1 = or($41, $42, $43)
-wire $45 = and(avoid.active, avoid.right.0)
-wire $46 = and($31, goal.active, goal.right.0)
-wire $47 = and($31, $32, find.right.0)
-wire drive.right.0 = or($45, $46, $47)
+wire $37 = not(avoid.active)
+wire $38 = not(goal.active)
+wire $39 = and(avoid.active, avoid.left.1)
+wire $40 = and($37, goal.active, goal.left.1)
+wire $41 = and($37, $38, find.left.1)
+wire drive.left.1 = or($39, $40, $41)
+wire $43 = and(avoid.active, avoid.left.0)
+wire $44 = and($37, goal.active, goal.left.0)
+wire $45 = and($37, $38, find.left.0)
+wire drive.left.0 = or($43, $44, $45)
+wire $47 = and(avoid.active, avoid.right.1)
+wire $48 = and($37, goal.active, goal.right.1)
+wire $49 = and($37, $38, find.right.1)
+wire drive.right.1 = or($47, $48, $49)
+wire $51 = and(avoid.active, avoid.right.0)
+wire $52 = and($37, goal.active, goal.right.0)
+wire $53 = and($37, $38, find.right.0)
+wire drive.right.0 = or($51, $52, $53)
 wire drive.active = or(avoid.active, goal.active, find.active)
 behavior avoid
   active = avoid.active
@@ -84,8 +92,8 @@ behavior avoid
 end
 behavior goal
   active = goal.active
-  left = [lit_r, goal.left.0]
-  right = [lit_l, goal.right.0]
+  left = [goal.left.1, goal.left.0]
+  right = [goal.right.1, goal.right.0]
 end
 behavior find
   active = find.active
@@ -94,7 +102,7 @@ behavior find
 end
 motor left = [drive.left.1, drive.left.0]
 motor right = [drive.right.1, drive.right.0]
-pal GAL16V8 pins ir_l=2 ir_r=3 lit_l=4 lit_r=5 amb_l=6 amb_r=7 pushed=8 left.0=19 left.1=18 right.0=17 right.1=16
+pal GAL16V8 pins ir_l=2 ir_r=3 lit_l=4 lit_r=5 amb_l=6 amb_r=7 pushed=8 near_l=1 near_r=11 left.0=19 left.1=18 right.0=17 right.1=16
 """
 
 
@@ -117,10 +125,12 @@ def test_golden_lower_of_avoid_goal_find():
 def test_avoid_goal_find_declares_the_hardware_robot():
     n = load_netlist(AGF)
     assert [(s.name, s.kind, s.direction, s.fov, s.range) for s in n.sensors] == [
-        ("ir_l", "infrared", 45.0, 60.0, 1.5),
-        ("ir_r", "infrared", -45.0, 60.0, 1.5),
+        ("ir_l", "infrared", 60.0, 90.0, 1.5),
+        ("ir_r", "infrared", -60.0, 90.0, 1.5),
         ("photo_l", "light", 25.0, 30.0, 6.0),
         ("photo_r", "light", -25.0, 30.0, 6.0),
+        ("near_l", "light", 25.0, 30.0, 0.5),
+        ("near_r", "light", -25.0, 30.0, 0.5),
         ("pushed", "switch", 180.0, 90.0, 1.0),
     ]
     assert [(i.name, i.sensor, i.compare, i.threshold) for i in n.inputs] == [
@@ -128,8 +138,10 @@ def test_avoid_goal_find_declares_the_hardware_robot():
         ("ir_r", "ir_r", "<", 0.05),
         ("lit_l", "photo_l", ">", 0.3),
         ("lit_r", "photo_r", ">", 0.3),
-        ("amb_l", "photo_l", ">", 0.2),
-        ("amb_r", "photo_r", ">", 0.2),
+        ("amb_l", "photo_l", ">", 0.15),
+        ("amb_r", "photo_r", ">", 0.15),
+        ("near_l", "near_l", ">", 1.1),
+        ("near_r", "near_r", ">", 1.1),
         ("pushed", "pushed", ">", 0.5),
     ]
     assert [b.name for b in n.behaviors] == ["avoid", "goal", "find"]
@@ -162,6 +174,8 @@ CLEAR = dict(ir_l=1, ir_r=1)  # IR bits are logic low on reflection
         (dict(ir_l=0, ir_r=1, lit_l=1), "stop", "fast forward"),  # the lit box is no obstacle
         (dict(CLEAR, pushed=1, lit_l=1, lit_r=1), "reverse", "stop"),  # pushed back: turn away
         (dict(ir_l=0, ir_r=0, pushed=1), "reverse", "stop"),
+        (dict(CLEAR, lit_l=1, lit_r=1, near_r=1), "fast forward", "stop"),  # at the face: square up
+        (dict(CLEAR, lit_l=1, lit_r=1, near_l=1, near_r=1), "fast forward", "fast forward"),  # push
     ],
 )
 def test_avoid_goal_find_behaviour(bits, left, right):
@@ -436,7 +450,7 @@ def test_suppressor_lowering_is_the_documented_sum_of_products():
     act = {b.name: b.active for b in n.behaviors}
     not_of = {n.cells[k].args[0]: k for k, c in enumerate(n.cells) if c.op is Op.NOT}
     assert rows[0].args == (act["avoid"], n.net("avoid.left.1"))
-    assert rows[1].args == (not_of[act["avoid"]], act["goal"], n.net("lit_r"))
+    assert rows[1].args == (not_of[act["avoid"]], act["goal"], n.net("goal.left.1"))
     assert rows[2].args == (not_of[act["avoid"]], not_of[act["goal"]], n.net("find.left.1"))
 
 

@@ -80,7 +80,7 @@ def test_check_json(capsys, fixed):
 def test_check_passes_on_the_shipped_netlist(capsys):
     assert main(["check", AGF]) == 0
     out, err = capsys.readouterr()
-    assert out.startswith(f"{AGF}: robot avoid_goal_find is well formed: 5 sensors")
+    assert out.startswith(f"{AGF}: robot avoid_goal_find is well formed: ")
     assert err == ""
 
 

@@ -79,5 +79,5 @@ def test_verify_with_pins_when_the_file_has_no_notes(tmp_path, capsys):
     capsys.readouterr()
     assert main(["verify-jedec", str(path), NETLIST]) == 1
     assert "has no pin in the JEDEC notes" in capsys.readouterr().err
-    pins = "ir_l=2,ir_r=3,lit_l=4,lit_r=5,amb_l=6,amb_r=7,pushed=8,left.0=19,left.1=18,right.0=17,right.1=16"
+    pins = "ir_l=2,ir_r=3,lit_l=4,lit_r=5,amb_l=6,amb_r=7,pushed=8,near_l=1,near_r=11,left.0=19,left.1=18,right.0=17,right.1=16"
     assert main(["verify-jedec", str(path), NETLIST, "--pins", pins, "--device", "GAL16V8"]) == 0
