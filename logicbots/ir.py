@@ -170,6 +170,36 @@ class BehaviorSpec:
 
 
 @dataclass(frozen=True)
+class ArbiterSpec:
+    """A ``suppress`` chain or an ``inhibit`` as written: who wins the outputs.
+
+    The cells compute the arbitration, but no longer say whose bits won, so
+    this keeps it for tools that report which behaviour drives a robot.
+
+    * ``kind == "suppress"``: ``members`` are behaviour or arbiter names,
+      highest priority first.  The first active member drives ``outputs``;
+      the last drives them when no other is active, whatever its own ``active``.
+    * ``kind == "inhibit"``: ``members`` is ``(target,)``; while the
+      ``signal`` net is 1 every output is 0, else the target passes through.
+
+    ``active`` is the arbiter's own ``active`` net, ``outputs`` its other
+    bits as ``(port bit name, net)`` like :class:`BehaviorSpec`.
+    """
+
+    name: str
+    kind: str
+    members: tuple[str, ...]
+    active: int
+    outputs: tuple[tuple[str, int], ...] = ()
+    signal: int | None = None
+    loc: SourceLoc | None = None
+
+
+#: The two arbiter kinds (:class:`ArbiterSpec`).
+ARBITER_KINDS = ("suppress", "inhibit")
+
+
+@dataclass(frozen=True)
 class PinBlock:
     """The optional ``pal`` line: a device and signal-name → pin assignments."""
 
@@ -194,6 +224,9 @@ class Netlist:
     source: str = "<netlist>"
     #: Combinational cells in an order where every arg is computed first.
     order: tuple[int, ...] = field(default=(), compare=False)
+    #: Suppressors and inhibitors in declaration order (empty for netlists
+    #: with no behaviour arbitration, e.g. ones not built from ``.net`` text).
+    arbiters: tuple[ArbiterSpec, ...] = ()
 
     @property
     def n_nets(self) -> int:
@@ -250,6 +283,7 @@ class NetlistBuilder:
         self.outputs: list[OutputSpec] = []
         self.actuators: list[ActuatorSpec] = []
         self.behaviors: list[BehaviorSpec] = []
+        self.arbiters: list[ArbiterSpec] = []
         self.pins: PinBlock | None = None
 
     def add(
@@ -290,6 +324,7 @@ class NetlistBuilder:
 
     def build(self) -> Netlist:
         order = check(self.cells, self.net_names, self.inputs)
+        check_arbiters(self.arbiters, self.behaviors, len(self.cells))
         return Netlist(
             name=self.name,
             cells=tuple(self.cells),
@@ -302,6 +337,7 @@ class NetlistBuilder:
             pins=self.pins,
             source=self.source,
             order=order,
+            arbiters=tuple(self.arbiters),
         )
 
 
@@ -340,6 +376,44 @@ def check(
         if cell.op is Op.INPUT and i not in input_nets:
             raise NetlistError(f"'{net_names[i]}': input has no thresholder", cell.loc)
     return levelise(cells, net_names)
+
+
+def check_arbiters(
+    arbiters: Sequence[ArbiterSpec], behaviors: Sequence[BehaviorSpec], n_nets: int
+) -> None:
+    """Every arbiter's members exist, its nets are nets, and no arbiter contains itself."""
+    groups = {b.name for b in behaviors} | {a.name for a in arbiters}
+    by_name = {a.name: a for a in arbiters}
+    for a in arbiters:
+        if a.kind not in ARBITER_KINDS:
+            raise NetlistError(f"arbiter '{a.name}': kind must be suppress or inhibit, got {a.kind!r}", a.loc)
+        if a.kind == "suppress" and len(a.members) < 2:
+            raise NetlistError(f"arbiter '{a.name}': a suppressor has at least 2 members", a.loc)
+        if a.kind == "inhibit" and (len(a.members) != 1 or a.signal is None):
+            raise NetlistError(f"arbiter '{a.name}': an inhibitor has 1 member and a signal", a.loc)
+        for m in a.members:
+            if m not in groups:
+                raise NetlistError(f"arbiter '{a.name}': '{m}' is not a behaviour or arbiter", a.loc)
+        nets = [a.active, *(n for _, n in a.outputs), *([a.signal] if a.signal is not None else [])]
+        if any(not 0 <= n < n_nets for n in nets):
+            raise NetlistError(f"arbiter '{a.name}': a net is out of range", a.loc)
+    done: set[str] = set()
+    for a in arbiters:
+        if a.name in done:
+            continue
+        stack, path = [(a.name, iter(by_name[a.name].members))], [a.name]
+        while stack:
+            name, it = stack[-1]
+            m = next(it, None)
+            if m is None:
+                done.add(name)
+                stack.pop()
+                path.pop()
+            elif m in path:
+                raise NetlistError(f"arbiter '{m}' contains itself ({' -> '.join([*path, m])})", by_name[m].loc)
+            elif m in by_name and m not in done:
+                stack.append((m, iter(by_name[m].members)))
+                path.append(m)
 
 
 def levelise(cells: Sequence[Cell], net_names: Sequence[str]) -> tuple[int, ...]:

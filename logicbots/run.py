@@ -69,7 +69,9 @@ class Controller:
 
     ``robots`` are the world's indices of the group's robots; robot
     ``robots[k]`` is lane ``k`` of every array this controller takes and gives.
-    The probes are every behaviour's ``active`` net, then ``probes``.
+    The probes are every behaviour's ``active`` net, then ``probes``, then
+    ``arbiter_nets`` (each suppressor's and inhibitor's ``active`` net and
+    each inhibiting signal: what ``simulate.driving_behavior`` follows).
     """
 
     def __init__(
@@ -85,7 +87,10 @@ class Controller:
         self.left = motor_bits(netlist, "left")
         self.right = motor_bits(netlist, "right")
         self.behavior_nets = tuple(b.active for b in netlist.behaviors)
-        self.probe_nets = self.behavior_nets + tuple(probes)
+        self.arbiter_nets = tuple(dict.fromkeys(
+            n for a in netlist.arbiters for n in (a.active, a.signal) if n is not None
+        ))
+        self.probe_nets = self.behavior_nets + tuple(probes) + self.arbiter_nets
         self.kind = evaluator
         n = len(robots)
         if evaluator == "compiled":

@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import LogicbotsError
 from .export.vcd import timescale, write_vcd
-from .ir import MOTOR_COMMANDS, Netlist
+from .ir import MOTOR_COMMANDS, Netlist, Op
 from .lang import load_netlist
 from .run import RunSummary, Simulation, TickRecord
 from .world import Scenario, default_scenario, load_scenario
@@ -101,21 +101,86 @@ def vcd_nets(netlist: Netlist) -> tuple[int, ...]:
 
 
 def driving_behavior(sim: Simulation, record: TickRecord) -> list[str]:
-    """Per robot, the first active behaviour in its netlist's declaration order ("-": none).
+    """Per robot, the behaviour whose bits drive its wheel motors this tick ("-": none).
 
-    The Netlist IR records behaviours in declaration order but not the order
-    of a ``suppress`` chain, so this is the behaviour that drives the robot
-    only when the behaviours are declared highest priority first (as in
-    ``netlists/avoid_goal_find.net``).
+    Follows the arbitration the netlist declares (``Netlist.arbiters``) from
+    the arbiter feeding the motors (:func:`motor_sources`) down to one
+    behaviour: in a suppressor the first active member wins, and the last one
+    when no other is active, whatever its own ``active``; a member that is
+    itself a suppressor or inhibitor is followed in turn; an inhibitor whose
+    signal is 1 passes no behaviour ("-": its bits are all 0).  With no
+    arbiter feeding the motors, a lone behaviour feeding them drives; of
+    several, the first active in declaration order (the netlist does not say).
     """
     names = ["-"] * sim.world.n_robots
     for c, probes in zip(sim.controllers, record.probes):
+        if not len(c.robots):
+            continue
+        rows = {net: k for k, net in enumerate(c.probe_nets)}
+        winner = _winners(c.netlist, lambda net: probes[rows[net]], len(c.robots))
         for lane, robot in enumerate(c.robots):
-            for k, b in enumerate(c.netlist.behaviors):
-                if probes[k, lane]:
-                    names[robot] = b.name
-                    break
+            if winner[lane] >= 0:
+                names[robot] = c.netlist.behaviors[winner[lane]].name
     return names
+
+
+def motor_sources(netlist: Netlist) -> tuple[str, ...]:
+    """Who feeds the wheel motors: the outermost arbiter, or else the behaviours.
+
+    Walks the motor bits' fan-in within one tick (not back through
+    registers).  If suppressors or inhibitors feed the motors, the answer is
+    the one that no other of them contains (the last declared, if several
+    do); otherwise it is every behaviour whose bits feed the motors, in
+    declaration order.
+    """
+    out_net = {o.name: o.net for o in netlist.outputs}
+    todo = [out_net[bit] for a in netlist.actuators if a.kind == "motor" for bit in a.bits]
+    cone: set[int] = set()
+    while todo:
+        net = todo.pop()
+        if net not in cone:
+            cone.add(net)
+            if netlist.cells[net].op is not Op.DFF:
+                todo.extend(netlist.cells[net].args)
+    feeding = [a for a in netlist.arbiters if any(n in cone for _, n in a.outputs)]
+    inner = {m for a in feeding for m in a.members}
+    tops = [a.name for a in feeding if a.name not in inner]
+    if tops:
+        return (tops[-1],)
+    return tuple(b.name for b in netlist.behaviors if any(n in cone for _, n in b.outputs))
+
+
+def _winners(netlist: Netlist, value: Callable[[int], np.ndarray], lanes: int) -> np.ndarray:
+    """Per lane, the index in ``netlist.behaviors`` of the behaviour driving the motors (-1: none).
+
+    ``value(net)`` is that net's bit in every lane this tick.
+    """
+    behaviors = {b.name: k for k, b in enumerate(netlist.behaviors)}
+    arbiters = {a.name: a for a in netlist.arbiters}
+
+    def active(name: str) -> np.ndarray:
+        if name in behaviors:
+            return value(netlist.behaviors[behaviors[name]].active)
+        return value(arbiters[name].active)
+
+    def resolve(name: str) -> np.ndarray:
+        if name in behaviors:
+            return np.full(lanes, behaviors[name])
+        a = arbiters[name]
+        if a.kind == "inhibit":
+            return np.where(value(a.signal), -1, resolve(a.members[0]))
+        won = resolve(a.members[-1])
+        for m in reversed(a.members[:-1]):
+            won = np.where(active(m), resolve(m), won)
+        return won
+
+    sources = motor_sources(netlist)
+    if len(sources) == 1:
+        return resolve(sources[0])
+    won = np.full(lanes, -1)
+    for name in reversed(sources):
+        won = np.where(active(name), behaviors[name], won)
+    return won
 
 
 class TraceWriter:
@@ -216,6 +281,7 @@ __all__ = [
     "driving_behavior",
     "fan_out",
     "load_population",
+    "motor_sources",
     "prepare",
     "vcd_nets",
 ]

@@ -100,6 +100,7 @@ behavior find
   left = [find.left.1, find.left.0]
   right = [find.right.1, find.right.0]
 end
+suppress drive : avoid > goal > find
 motor left = [drive.left.1, drive.left.0]
 motor right = [drive.right.1, drive.right.0]
 pal GAL16V8 pins ir_l=2 ir_r=3 lit_l=4 lit_r=5 amb_l=6 amb_r=7 pushed=8 near_l=1 near_r=11 left.0=19 left.1=18 right.0=17 right.1=16
@@ -204,7 +205,7 @@ def lowered_round_trip(n: Netlist) -> Netlist:
     assert [(c.op, c.args, c.param) for c in again.cells] == [(c.op, c.args, c.param) for c in n.cells]
     assert again.net_names == n.net_names
     strip = lambda xs: [replace(x, loc=None) for x in xs]  # noqa: E731
-    for field in ("sensors", "inputs", "outputs", "actuators", "behaviors"):
+    for field in ("sensors", "inputs", "outputs", "actuators", "behaviors", "arbiters"):
         assert strip(getattr(again, field)) == strip(getattr(n, field)), field
     assert (again.pins and replace(again.pins, loc=None)) == (n.pins and replace(n.pins, loc=None))
     return again

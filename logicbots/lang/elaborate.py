@@ -18,6 +18,12 @@ Naming rules (what ``lower`` prints):
   ``left.0``, …; words (2-bit motor commands) name bit ``k`` as ``NAME.k``,
   bit 0 least significant;
 * the compiler's own cells are anonymous, ``$<net>``.
+
+Suppressors and inhibitors are also recorded as :class:`ir.ArbiterSpec` (the
+chain's priority order, nesting and inhibiting signal), which the cells alone
+no longer show.  In lowered text (``lower_text``) a ``suppress``/``inhibit``
+line follows the wires that already compute it (``drive.active``,
+``drive.left.1``, …): it then only records the arbitration and makes no cells.
 """
 
 from __future__ import annotations
@@ -26,7 +32,9 @@ from dataclasses import dataclass, field, replace
 from typing import Callable
 
 from ..errors import NetlistError, SourceLoc, Warning_, did_you_mean
-from ..ir import ActuatorSpec, BehaviorSpec, Netlist, NetlistBuilder, Op, OutputSpec, PinBlock, SensorSpec
+from ..ir import (
+    ActuatorSpec, ArbiterSpec, BehaviorSpec, Netlist, NetlistBuilder, Op, OutputSpec, PinBlock, SensorSpec,
+)
 from . import ast
 from .parser import MOTOR_WORDS
 
@@ -55,6 +63,7 @@ class Def:
     value: tuple | None = None
     ports: dict = field(default_factory=dict)  # groups: port name → Def or Value
     done: bool = False
+    signal: int | None = None  # inhibitors: the inhibiting net
 
 
 _OPS = {"&": Op.AND, "|": Op.OR, "^": Op.XOR}
@@ -232,7 +241,7 @@ class _Elaborator:
         if d.kind == "behavior":
             return list(d.ports.values())
         if d.kind == "suppress":
-            return [self.lookup(m.name, m.loc)[0] for m in node.members]
+            return [self.lookup(m.name, m.loc)[0] for m in node.members] + self.lowered_wires(d)
         refs: list[ast.Name] = []
         if d.kind == "inhibit":
             refs.append(node.target)
@@ -241,7 +250,39 @@ class _Elaborator:
             _aln_refs(node.tree, refs)
         else:
             _refs(node.expr, refs)
-        return [self.lookup(r.name, r.loc)[0] for r in refs]
+        found = [self.lookup(r.name, r.loc)[0] for r in refs]
+        return found + self.lowered_wires(d) if d.kind == "inhibit" else found
+
+    def lowered(self, d: Def) -> bool:
+        """A suppressor/inhibitor in lowered form: its ``NAME.active`` is already a wire."""
+        w = self.defs.get(f"{d.name}.active")
+        return w is not None and w.kind == "wire"
+
+    def lowered_wires(self, d: Def) -> list[Def]:
+        """In lowered form, the wires ``NAME.…`` a group adopts (it depends on them)."""
+        if not self.lowered(d):
+            return []
+        prefix = d.name + "."
+        return [w for name, w in self.defs.items() if name.startswith(prefix) and w.kind == "wire"]
+
+    def adopt(self, d: Def, shape: dict[str, int]) -> bool:
+        """Lowered form: take the group's bits from the wires ``NAME.port``/``NAME.port.k``.
+
+        False (and nothing taken) unless every bit of every port is such a
+        one-bit wire; the caller then builds the group, and the clashing name
+        is reported as defined twice.
+        """
+        if not self.lowered(d):
+            return False
+        ports = {}
+        for port, width in shape.items():
+            names = [f"{d.name}.{port}"] if width == 1 else [f"{d.name}.{port}.{k}" for k in range(width - 1, -1, -1)]
+            wires = [self.defs.get(n) for n in names]
+            if any(w is None or w.kind != "wire" or len(w.value) != 1 for w in wires):
+                return False
+            ports[port] = tuple(w.value[0] for w in wires)
+        d.ports = ports
+        return True
 
     def order(self) -> list[Def]:
         """Definitions in dependency order, in source order where free."""
@@ -470,6 +511,8 @@ class _Elaborator:
                     f"suppress '{d.name}': '{m.name}' has ports {_shape(other)} but "
                     f"'{members[0].name}' has {_shape(shape)}; every behaviour in a chain "
                     "needs the same ports", ref.loc)
+        if self.adopt(d, {"active": 1, **shape}):
+            return
         actives = [v["active"][0] for v in values]
         nots = [self.b.add(Op.NOT, (a,), None, node.loc) for a in actives[:-1]]
         n = len(members)
@@ -490,6 +533,10 @@ class _Elaborator:
     def inhibit(self, d: Def) -> None:
         node: ast.Inhibit = d.node
         target = self.member(node.target)
+        shape = {port: len(value) for port, value in self.port_values(target).items()}
+        if self.adopt(d, shape):
+            d.signal = self.net(self.bit(self.elab(node.signal), node.signal, "the inhibiting signal"), node.signal.loc)
+            return
         if isinstance(node.signal, ast.Name):
             sd, rest = self.lookup(node.signal.name, node.signal.loc)
             if not rest and sd.kind in _GROUPS:
@@ -498,7 +545,8 @@ class _Elaborator:
                 sig = self.bit(self.elab(node.signal), node.signal, "the inhibiting signal")
         else:
             sig = self.bit(self.elab(node.signal), node.signal, "the inhibiting signal")
-        nsig = self.b.add(Op.NOT, (self.net(sig, node.signal.loc),), None, node.signal.loc)
+        d.signal = self.net(sig, node.signal.loc)
+        nsig = self.b.add(Op.NOT, (d.signal,), None, node.signal.loc)
         ports = {}
         for port, value in self.port_values(target).items():
             bits = tuple(self.b.add(Op.AND, (b, nsig), None, node.loc) for b in value)
@@ -564,6 +612,13 @@ class _Elaborator:
                     if p.name != "active":
                         outs.extend(_bit_names(p.name, vals[p.name]))
                 b.behaviors.append(BehaviorSpec(s.name, vals["active"][0], tuple(outs), s.loc))
+            elif isinstance(s, (ast.Suppress, ast.Inhibit)):
+                g = self.defs[s.name]
+                vals = self.port_values(g)
+                outs = [bit for port, v in vals.items() if port != "active" for bit in _bit_names(port, v)]
+                members = tuple(m.name for m in s.members) if isinstance(s, ast.Suppress) else (s.target.name,)
+                kind = "suppress" if isinstance(s, ast.Suppress) else "inhibit"
+                b.arbiters.append(ArbiterSpec(s.name, kind, members, vals["active"][0], tuple(outs), g.signal, s.loc))
             elif isinstance(s, ast.Bind):
                 value = self.adopted.get(s.name, self.defs[s.name]).value
                 if s.kind == "motor":

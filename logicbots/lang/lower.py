@@ -3,7 +3,10 @@
 One line per net, in net order: ``reg`` for registers, ``wire NAME = …`` for
 everything else, each holding exactly one cell (``and(a, b)``,
 ``mux(s, a, b)``, ``photo_l > 0.4``, ``random(0.5)``, ``1``).  Then the
-behaviours (as blocks of connections), actuators, outputs and the pin block.
+behaviours (as blocks of connections), the suppressors and inhibitors (one
+line each, recording the arbitration the wires above already compute:
+``suppress drive : avoid > goal > find``, ``inhibit safe : drive by $12``),
+actuators, outputs and the pin block.
 The text is itself a valid netlist: parsing it gives back the same cells in
 the same order, so ``lower_text(parse_netlist(lower_text(n))) ==
 lower_text(n)`` for every netlist the language produces — that identity is
@@ -58,6 +61,11 @@ def lower_text(netlist: Netlist) -> str:
         for port, value in _group(list(beh.outputs), names):
             lines.append(f"  {port} = {value}")
         lines.append("end")
+    for arb in netlist.arbiters:
+        if arb.kind == "suppress":
+            lines.append(f"suppress {arb.name} : {' > '.join(arb.members)}")
+        else:
+            lines.append(f"inhibit {arb.name} : {arb.members[0]} by {names[arb.signal]}")
     by_name = {o.name: o.net for o in netlist.outputs}
     printed: set[str] = set()
     actuator_of = {bit: a for a in netlist.actuators for bit in a.bits}
