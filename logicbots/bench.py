@@ -255,6 +255,7 @@ def _later(module: str, function: str) -> Section:
 #: Every section, in report order.  Other engineers append their sections here.
 SECTIONS: list[tuple[str, Section]] = [
     ("evaluator", evaluator_section),
+    ("world", _later("logicbots.world.bench", "world_bench")),
     ("simulation", _later("logicbots.simbench", "simulation_bench")),
     ("pal", _later("logicbots.pal.bench", "pal_bench")),
 ]
