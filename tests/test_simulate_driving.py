@@ -3,8 +3,8 @@
 Every behaviour in these netlists sends its own motor command pair, and its
 ``active`` is a random bit, so each tick the wheels themselves say who won;
 ``driving_behavior`` must agree with them, through chains declared in another
-order than their priority, nested suppressors, inhibitors, and chains whose
-default member is inactive (it still drives).
+order than their priority, nested suppressors, inhibitors, chains whose
+default member is inactive (it still drives), and random arbitration trees.
 """
 
 from __future__ import annotations
@@ -12,6 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from logicbots.lang import load_netlist, lower_text, parse_netlist
 from logicbots.simulate import driving_behavior, motor_sources, prepare
@@ -121,3 +123,48 @@ def test_no_behaviour_feeding_the_motors_is_a_dash(tmp_path):
     path.write_text("robot r\n" + behavior("b", 2, 1, p=1.0) + "motor left = fast\nmotor right = stop\n")
     sim, _ = prepare(path, robots=2, seed=1, steps=1)
     assert driving_behavior(sim, sim.tick()) == ["-", "-"]
+
+
+PAIRS = [(left, right) for left in range(4) for right in range(4) if (left, right) != (0, 0)]
+
+
+@st.composite
+def arbitration(draw) -> tuple[str, dict]:
+    """A random tree of suppressors and inhibitors over uniquely-wired behaviours.
+
+    Returns the netlist text (statements in a random order) and the wheel
+    command pair → driver table.
+    """
+    k = draw(st.integers(2, 6))
+    pairs = draw(st.permutations(PAIRS))[:k]
+    leaves = [f"b{j}" for j in range(k)]
+    statements = [behavior(name, *pair, p=draw(st.sampled_from([0.0, 0.3, 0.7]))) for name, pair in zip(leaves, pairs)]
+    counter = iter(range(100))
+
+    def tree(names: list[str], depth: int = 0) -> str:
+        inhibit = depth < 2 and draw(st.integers(0, 3)) == 0
+        if len(names) == 1 and not inhibit:
+            return names[0]
+        if inhibit:
+            name = f"i{next(counter)}"
+            statements.append(f"wire {name}_sig = random(0.3)\ninhibit {name} : {tree(names, depth + 1)} by {name}_sig\n")
+            return name
+        cut = sorted(draw(st.sets(st.integers(1, len(names) - 1), min_size=1, max_size=min(2, len(names) - 1))))
+        parts = [names[a:b] for a, b in zip([0, *cut], [*cut, len(names)])]
+        name = f"s{next(counter)}"
+        statements.append(f"suppress {name} : {' > '.join(tree(p, depth) for p in parts)}\n")
+        return name
+
+    top = tree(draw(st.permutations(leaves)))
+    statements = draw(st.permutations(statements))
+    text = "robot random_tree\n" + "".join(statements) + f"motor left = {top}.left\nmotor right = {top}.right\n"
+    return text, {**dict(zip(pairs, leaves)), (0, 0): "-"}
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(arbitration())
+def test_random_arbitration_trees(tmp_path, case):
+    text, truth = case
+    path = tmp_path / "tree.net"
+    path.write_text(text)
+    drive_and_compare(path, truth, "compiled", ticks=12)
