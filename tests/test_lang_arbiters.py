@@ -44,7 +44,8 @@ def strip(arbiters):
 
 
 def test_chain_order_not_declaration_order():
-    n = load_netlist(ROOT / "netlists" / "subsumption.net")
+    path = ROOT / "netlists" / "subsumption.net"
+    n = load_netlist(path)
     assert [b.name for b in n.behaviors] == ["unstick", "avoid", "goal", "herd", "follow", "find"]
     assert [(a.name, a.kind, a.members) for a in n.arbiters] == [
         ("wander", "suppress", ("follow", "find")),
@@ -53,7 +54,10 @@ def test_chain_order_not_declaration_order():
     drive = n.arbiters[1]
     assert drive.active == n.net("drive.active") and drive.signal is None
     assert drive.outputs == tuple((f"{p}.{k}", n.net(f"drive.{p}.{k}")) for p in ("left", "right") for k in (1, 0))
-    assert drive.loc.line == 134
+    chain_line = next(
+        k for k, line in enumerate(path.read_text().splitlines(), 1) if line.startswith("suppress drive :")
+    )
+    assert drive.loc.line == chain_line
 
 
 def test_nested_suppressors_and_inhibitors():
