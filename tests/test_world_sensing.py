@@ -182,3 +182,35 @@ def test_long_light_with_short_obstacle_sensors_on_the_grid_path():
     a, b = fast.sense(specs), ref.sense(specs)
     assert np.abs(a - b).max() < 1e-9
     assert (a[1] > 0.3).sum() > 5  # several robots see the lamp
+
+
+@pytest.mark.parametrize("case", range(6))
+def test_scalar_path_matches_the_numpy_path_on_random_scenes(case):
+    # Random crowds round a random box, random sensor lists plus cones shared
+    # by a long and a short light sensor (the scalar path computes a shared
+    # cone once): both fast paths give the same readings to rounding.
+    from logicbots.world.scalar import sense_scalar
+    from logicbots.world.sensing import sense_fast
+
+    rng = np.random.default_rng(100 + case)
+    n = int(rng.integers(1, 16))
+    scenario = parse_scenario(
+        f"arena: {{size: {rng.uniform(8, 16):.3f}}}\nrobots: {n}\n"
+        f"ambient: {{variation: {0.1 if case % 3 else 0}}}\n"
+        f"box: {{size: {rng.uniform(1, 5):.3f}, angle: {rng.uniform(0, 90):.2f}}}\n"
+    )
+    world = World(scenario, np.random.default_rng(case))
+    specs = random_specs(rng, 21) + [spec("light", 25, 30, 6), spec("light", 25, 30, 0.5), spec("infrared", 25, 30, 1)]
+    plan = world._plan(specs)
+    nonzero = 0
+    for tick in range(30):
+        idx = np.arange(n) if tick % 2 else rng.permutation(n)[: max(1, n // 2)]
+        a = sense_scalar(plan, world.truth(), world.ambient, idx)
+        b = sense_fast(plan, world.truth(), world.ambient, idx)
+        assert a.shape == b.shape == (len(specs), len(idx))
+        assert np.abs(a - b).max() < 1e-12
+        nonzero += int(np.count_nonzero(a))
+        speeds = rng.choice([0.0, 0.05, 0.1, -0.05], size=(2, n))
+        world.drive(speeds[0], speeds[1])
+        world.step()
+    assert nonzero > 30 * n * 3  # the scenes are not empty

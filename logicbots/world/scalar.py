@@ -7,7 +7,15 @@ the same definitions as ``sensing.py`` (the same dot-product cone tests,
 the same closed forms, the same order of float operations where it matters)
 run robot by robot with early rejection of anything out of reach, which is
 several times quicker below :data:`SCALAR_BELOW` robots.  The tests hold it
-against the pymunk reference like the numpy path.
+against the pymunk reference like the numpy path, and against the numpy path
+on random scenes.
+
+Speed without changing a bit: everything that depends only on the sensor
+list is digested once per :class:`~logicbots.world.sensing.Plan`
+(:class:`_Digest`); the early-outs only skip work whose result would be
+thrown away (a box that misses a cone, a wall out of reach, a switch with no
+contact), and every reading that is computed goes through the same float
+operations as before.
 """
 
 from __future__ import annotations
@@ -23,6 +31,12 @@ SCALAR_BELOW = 16
 
 INF = math.inf
 R2 = RADIUS * RADIUS
+#: Slack on the box's bounding circle in the cone-miss test: the skip must
+#: never drop an edge-ray hit that the slab arithmetic (rounding ~1e-15) finds.
+BOUND_SLACK = 1e-9
+#: Lattices up to this many points are read through nested Python lists
+#: (quicker than ``ndarray.item``); larger ones are not copied.
+LATTICE_LIST_MAX = 1 << 18
 
 
 def _ray_box(ox: float, oy: float, ux: float, uy: float, h: float) -> float:
@@ -55,76 +69,145 @@ def _prox(t: float, rng: float) -> float:
     return 1.0 - gap / rng if gap <= rng else 0.0
 
 
-_LISTS: dict[int, tuple] = {}
+class _Digest:
+    """A plan's arrays as Python lists and per-sensor constants, made once per plan.
+
+    The plan is reused every tick, so none of this is worth recomputing per
+    call; building it costs a few hundred microseconds once.
+    """
+
+    def __init__(self, plan: Plan) -> None:
+        self.plan = plan
+        specs = plan.specs
+        self.kinds = [s.kind for s in specs]
+        self.off = plan.off.tolist()
+        self.ch = plan.cos_half[:, 0].tolist()
+        self.ce = plan.cos_edge[:, 0].tolist()
+        self.sh = plan.sin_half[:, 0].tolist()
+        self.rng = rng = plan.range.tolist()
+        self.robot_rows = robot_rows = plan.robot_rows.tolist()
+        # (row, (range + 2 radii)², acoustic?) of every robot-seeing sensor.
+        self.robot_sensors = [
+            (k, (rng[k] + 2 * RADIUS) * (rng[k] + 2 * RADIUS), self.kinds[k] == "acoustic") for k in robot_rows
+        ]
+        self.nearest_rows = [k for k in robot_rows if self.kinds[k] != "acoustic"]
+        reach = max((rng[k] for k in robot_rows), default=0.0) + 2 * RADIUS
+        self.reach2 = reach * reach
+        obstacle_rows = plan.obstacle_rows.tolist()
+        self.obstacle = set(obstacle_rows)
+        self.obstacle_rows = obstacle_rows
+        self.box_rows = box_rows = plan.box_rows.tolist()
+        self.box_range = max((rng[k] for k in box_rows), default=0.0)
+        # Box sensors with the same cone (a photocell and a short-range "near"
+        # cell on one axis) see the same nearest box point: one computation
+        # per distinct cone, then each row applies its own range.
+        cones: dict[tuple[float, float, float, float], list[int]] = {}
+        for k in box_rows:
+            cones.setdefault((self.off[k], self.ch[k], self.ce[k], self.sh[k]), []).append(k)
+        self.box_cones = [(rows[0], max(rng[k] for k in rows), rows) for rows in cones.values()]
+        self.wall_reach = max((rng[k] for k in obstacle_rows), default=0.0) + RADIUS
+        # Light sensors on the same axis sample the ambient field at the same
+        # point: one lookup per distinct offset, shared by its rows.
+        groups: dict[float, list[int]] = {}
+        for k in plan.light_rows.tolist():
+            groups.setdefault(self.off[k], []).append(k)
+        self.light_groups = [(rows[0], rows) for rows in groups.values()]
+        self.switches = [
+            (k, bool(back), float(threshold))
+            for k, back, threshold in zip(plan.switch_rows.tolist(), plan.switch_back, plan.switch_threshold)
+        ]
+        self.motion_rows = plan.motion_rows.tolist()
+        self.needs_forward = bool(self.motion_rows) or any(back for _, back, _ in self.switches)
 
 
-def _lists(plan: Plan) -> tuple:
-    """The plan's arrays as Python lists, made once per plan (it is reused every tick)."""
-    hit = _LISTS.get(id(plan))
-    if hit is None or hit[0] is not plan:
-        if len(_LISTS) >= 64:
-            _LISTS.clear()
-        lists = (
-            [s.kind for s in plan.specs],
-            plan.off.tolist(),
-            plan.cos_half[:, 0].tolist(),
-            plan.cos_edge[:, 0].tolist(),
-            plan.sin_half[:, 0].tolist(),
-            plan.range.tolist(),
-            plan.robot_rows.tolist(),
-            set(plan.obstacle_rows.tolist()),
-            plan.box_rows.tolist(),
-            plan.light_rows.tolist(),
-        )
-        hit = _LISTS[id(plan)] = (plan, lists)
+_DIGESTS: dict[int, _Digest] = {}
+_LATTICES: dict[int, tuple[np.ndarray, list]] = {}
+
+
+def _digest(plan: Plan) -> _Digest:
+    """The plan's :class:`_Digest`, cached by identity (the world caches plans the same way)."""
+    hit = _DIGESTS.get(id(plan))
+    if hit is None or hit.plan is not plan:
+        if len(_DIGESTS) >= 64:
+            _DIGESTS.clear()
+        hit = _DIGESTS[id(plan)] = _Digest(plan)
+    return hit
+
+
+def _lattice_rows(lattice: np.ndarray) -> list | None:
+    """The ambient lattice as nested lists (cached by identity), or None if too large to copy."""
+    if lattice.size > LATTICE_LIST_MAX:
+        return None
+    hit = _LATTICES.get(id(lattice))
+    if hit is None or hit[0] is not lattice:
+        if len(_LATTICES) >= 16:
+            _LATTICES.clear()
+        hit = _LATTICES[id(lattice)] = (lattice, lattice.tolist())
     return hit[1]
 
 
 def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) -> np.ndarray:
     """Readings (len(specs), len(idx)), equal to ``sensing.sense_fast`` to rounding."""
-    specs = plan.specs
-    n_s = len(specs)
-    out = np.zeros((n_s, len(idx)))
-    if len(idx) == 0:
-        return out
+    d = _digest(plan)
+    n_s = len(plan.specs)
+    if len(idx) == 0 or n_s == 0:
+        return np.zeros((n_s, len(idx)))
     xs = truth.positions[:, 0].tolist()
     ys = truth.positions[:, 1].tolist()
     hs = truth.headings.tolist()
     n_all = len(xs)
-    kinds, off, ch, ce, sh, rng, robot_rows, obstacle, box_rows, light_rows = _lists(plan)
-    reach = max((rng[k] for k in robot_rows), default=0.0) + 2 * RADIUS
-    box_far = truth.box_size * math.sqrt(0.5) + max((rng[k] for k in box_rows), default=0.0) + RADIUS
-    wall_reach = max((rng[k] for k in obstacle), default=0.0) + RADIUS
+    kinds, off, ch, ce, sh, rng = d.kinds, d.off, d.ch, d.ce, d.sh, d.rng
+    robot_sensors, nearest_rows, reach2 = d.robot_sensors, d.nearest_rows, d.reach2
+    obstacle, obstacle_rows, box_rows, wall_reach = d.obstacle, d.obstacle_rows, d.box_rows, d.wall_reach
+    box_cones = d.box_cones
+    see_robots = bool(robot_sensors) and n_all > 1
+    box_far = truth.box_size * math.sqrt(0.5) + d.box_range + RADIUS
+    box_far2 = box_far * box_far
     bcx, bcy = float(truth.box_position[0]), float(truth.box_position[1])
     bang = truth.box_angle
     ca, sa = math.cos(bang), math.sin(bang)
     half_box = truth.box_size / 2
+    bound = half_box * math.sqrt(2.0) * (1.0 + BOUND_SLACK) + BOUND_SLACK  # the box's bounding circle
+    bound2 = bound * bound
     size = truth.arena_size
+    flat_ambient = ambient.variation == 0
     lat = ambient.lattice
+    lat_rows = None if flat_ambient else _lattice_rows(lat)
     top = lat.shape[0] - 1.000001
-    contacts = [[] for _ in range(n_all)]
-    for r, nx, ny in zip(truth.contacts.robot.tolist(), truth.contacts.nx.tolist(), truth.contacts.ny.tolist()):
-        contacts[r].append((nx, ny))
+    level, variation, spacing = ambient.level, ambient.variation, ambient.spacing
+    light_groups, switches, motion_rows, needs_forward = d.light_groups, d.switches, d.motion_rows, d.needs_forward
+    box_light = truth.box_light
+    contacts: list[list[tuple[float, float]]] | None = None
+    if switches:
+        contacts = [[] for _ in range(n_all)]
+        c = truth.contacts
+        for r, nx, ny in zip(c.robot.tolist(), c.nx.tolist(), c.ny.tolist()):
+            contacts[r].append((nx, ny))
+    if needs_forward:
+        vxs = truth.velocities[:, 0].tolist()
+        vys = truth.velocities[:, 1].tolist()
+        cmd = truth.command.tolist()
+        dt = truth.dt
 
-    for m, i in enumerate(idx.tolist()):
+    cols = []
+    for i in idx.tolist():
+        col = [0.0] * n_s
         px, py, heading = xs[i], ys[i], hs[i]
-        axes = [heading + o for o in off]
-        ax = [math.cos(a) for a in axes]
-        ay = [math.sin(a) for a in axes]
+        ax = [math.cos(heading + o) for o in off]
+        ay = [math.sin(heading + o) for o in off]
         t = [INF] * n_s
 
-        if robot_rows and n_all > 1:
+        if see_robots:
             for j in range(n_all):
                 if j == i:
                     continue
                 dx, dy = xs[j] - px, ys[j] - py
                 d2 = dx * dx + dy * dy
-                if d2 > reach * reach:
+                if d2 > reach2:
                     continue
                 dist = math.hypot(dx, dy)
-                for k in robot_rows:
-                    lim = rng[k] + 2 * RADIUS
-                    if d2 > lim * lim:
+                for k, lim2, loud in robot_sensors:
+                    if d2 > lim2:
                         continue
                     along_axis = dx * ax[k] + dy * ay[k]
                     across = abs(dx * ay[k] - dy * ax[k])
@@ -138,42 +221,63 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                             tk = cos_b - math.sqrt(rest if rest > 0.0 else 0.0)
                         else:
                             continue
-                    if kinds[k] == "acoustic":
-                        out[k, m] += _prox(tk, rng[k])
+                    if loud:
+                        col[k] += _prox(tk, rng[k])
                     elif tk < t[k]:
                         t[k] = tk
 
-        lit: list[tuple[int, float, float, float]] = []
+        lit = []  # (rows, tb, qx, qy): light rows that see the lit box, by cone
         dcx, dcy = px - bcx, py - bcy
-        if box_rows and dcx * dcx + dcy * dcy <= box_far * box_far:
+        dc2 = dcx * dcx + dcy * dcy
+        if box_rows and dc2 <= box_far2:
             ox, oy = ca * dcx + sa * dcy, ca * dcy - sa * dcx
-            vx = min(max(ox, -half_box), half_box) - ox
-            vy = min(max(oy, -half_box), half_box) - oy
+            cx = -half_box if ox < -half_box else (half_box if ox > half_box else ox)
+            cy = -half_box if oy < -half_box else (half_box if oy > half_box else oy)
+            vx, vy = cx - ox, cy - oy
             dist = math.hypot(vx, vy)
             wx, wy = ca * vx - sa * vy, sa * vx + ca * vy
-            for k in box_rows:
-                if dist - RADIUS > rng[k]:
-                    continue  # every point of the box is out of this sensor's range
-                if dist == 0 or wx * ax[k] + wy * ay[k] >= dist * ch[k]:
+            for k, reach_k, rows in box_cones:
+                if dist - RADIUS > reach_k:
+                    continue  # every point of the box is out of these sensors' range
+                a_x, a_y, c_e, s_h = ax[k], ay[k], ce[k], sh[k]
+                if dist == 0 or wx * a_x + wy * a_y >= dist * ch[k]:
                     tb, qx, qy = dist, px + wx, py + wy  # no edge ray can come closer
                 else:
+                    if c_e > 0.0 and dc2 > bound2:
+                        # A cone narrower than a half-plane that misses the
+                        # box's bounding circle: neither edge ray can hit.
+                        # (The circle's centre, seen from the apex, is -dc.)
+                        along = -(dcx * a_x + dcy * a_y)
+                        across = abs(dcy * a_x - dcx * a_y)
+                        if along * c_e + across * s_h < 0.0 or across * c_e - along * s_h > bound:
+                            continue
                     tb, qx, qy = INF, px + wx, py + wy
-                    for sgn in (1.0, -1.0):
-                        ex = ax[k] * ce[k] + sgn * ay[k] * sh[k]
-                        ey = ay[k] * ce[k] - sgn * ax[k] * sh[k]
-                        te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
-                        if te < tb:
-                            tb, qx, qy = te, px + te * ex, py + te * ey
-                if k in obstacle:
-                    if tb < t[k]:
-                        t[k] = tb
-                elif tb - RADIUS <= rng[k]:
-                    lit.append((k, tb, qx, qy))
+                    # The two edge rays: the axis turned by -half and by +half.
+                    ex, ey = a_x * c_e + a_y * s_h, a_y * c_e - a_x * s_h
+                    te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
+                    if te < tb:
+                        tb, qx, qy = te, px + te * ex, py + te * ey
+                    ex, ey = a_x * c_e - a_y * s_h, a_y * c_e + a_x * s_h
+                    te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
+                    if te < tb:
+                        tb, qx, qy = te, px + te * ex, py + te * ey
+                seen = None
+                for r in rows:
+                    if dist - RADIUS > rng[r]:
+                        continue
+                    if r in obstacle:
+                        if tb < t[r]:
+                            t[r] = tb
+                    elif tb - RADIUS <= rng[r]:
+                        if seen is None:
+                            seen = []
+                            lit.append((seen, tb, qx, qy))
+                        seen.append(r)
 
         edge = min(px, size - px, py, size - py)
-        if obstacle and edge <= wall_reach:
+        if obstacle_rows and edge <= wall_reach:
             faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))
-            for k in obstacle:
+            for k in obstacle_rows:
                 if edge - RADIUS > rng[k]:
                     continue
                 best = t[k]
@@ -181,34 +285,41 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                     (ax[k] * ce[k] + ay[k] * sh[k], ay[k] * ce[k] - ax[k] * sh[k]),
                     (ax[k] * ce[k] - ay[k] * sh[k], ay[k] * ce[k] + ax[k] * sh[k]),
                 )
-                for d, nx, ny in faces:
-                    if nx * ax[k] + ny * ay[k] >= ch[k] and d < best:
-                        best = d
+                for dw, nx, ny in faces:
+                    if nx * ax[k] + ny * ay[k] >= ch[k] and dw < best:
+                        best = dw
                     for ex, ey in edges_k:
                         c = nx * ex + ny * ey
-                        if c > 1e-12 and d / c < best:
-                            best = d / c
+                        if c > 1e-12 and dw / c < best:
+                            best = dw / c
                 t[k] = best
 
-        for k in robot_rows:
-            if kinds[k] != "acoustic":
-                out[k, m] = _prox(t[k], rng[k])
+        for k in nearest_rows:
+            col[k] = _prox(t[k], rng[k])
 
-        for k in light_rows:
-            x = px + RADIUS * ax[k]
-            y = py + RADIUS * ay[k]
-            if ambient.variation == 0:
-                value = ambient.level
+        for k, rows in light_groups:
+            if flat_ambient:
+                value = level
             else:
-                gx = min(max(x / ambient.spacing, 0.0), top)
-                gy = min(max(y / ambient.spacing, 0.0), top)
+                x = px + RADIUS * ax[k]
+                y = py + RADIUS * ay[k]
+                gx = min(max(x / spacing, 0.0), top)
+                gy = min(max(y / spacing, 0.0), top)
                 ix, iy = int(gx), int(gy)
                 fx, fy = gx - ix, gy - iy
-                low = lat.item(ix, iy) * (1 - fx) + lat.item(ix + 1, iy) * fx
-                high = lat.item(ix, iy + 1) * (1 - fx) + lat.item(ix + 1, iy + 1) * fx
-                value = ambient.level + ambient.variation * (low * (1 - fy) + high * fy)
-            out[k, m] = value
-        for k, tb, qx, qy in lit:
+                fx0 = 1 - fx
+                if lat_rows is not None:
+                    row0, row1 = lat_rows[ix], lat_rows[ix + 1]
+                    low = row0[iy] * fx0 + row1[iy] * fx
+                    high = row0[iy + 1] * fx0 + row1[iy + 1] * fx
+                else:
+                    low = lat.item(ix, iy) * fx0 + lat.item(ix + 1, iy) * fx
+                    high = lat.item(ix, iy + 1) * fx0 + lat.item(ix + 1, iy + 1) * fx
+                value = level + variation * (low * (1 - fy) + high * fy)
+            for r in rows:
+                col[r] = value
+        for rows, tb, qx, qy in lit:
+            # One sight line per cone: rows sharing it share its shade.
             sx, sy = qx - px, qy - py
             length2 = max(sx * sx + sy * sy, 1e-300)
             shaded = False
@@ -223,28 +334,22 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                     shaded = True
                     break
             if not shaded:
-                out[k, m] += truth.box_light * _prox(tb, rng[k])
+                for r in rows:
+                    col[r] += box_light * _prox(tb, rng[r])
 
-    if len(plan.switch_rows) or len(plan.motion_rows):
-        _switch_motion(plan, out, idx, truth, contacts)
-    return out
-
-
-def _switch_motion(plan: Plan, out: np.ndarray, idx: np.ndarray, truth: GroundTruth, contacts: list) -> None:
-    vx = truth.velocities[:, 0].tolist()
-    vy = truth.velocities[:, 1].tolist()
-    hs = truth.headings.tolist()
-    cmd = truth.command.tolist()
-    off = plan.off.tolist()
-    ch = plan.cos_half[:, 0].tolist()
-    for m, i in enumerate(idx.tolist()):
-        h = hs[i]
-        forward = (vx[i] * math.cos(h) + vy[i] * math.sin(h)) * truth.dt
-        for n, k in enumerate(plan.switch_rows.tolist()):
-            ax, ay = math.cos(h + off[k]), math.sin(h + off[k])
-            hit = any(nx * ax + ny * ay >= ch[k] for nx, ny in contacts[i])
-            if plan.switch_back[n] and forward < min(0.0, cmd[i]) - plan.switch_threshold[n]:
-                hit = True
-            out[k, m] = 1.0 if hit else 0.0
-        for k in plan.motion_rows.tolist():
-            out[k, m] = forward
+        if needs_forward:
+            forward = (vxs[i] * math.cos(heading) + vys[i] * math.sin(heading)) * dt
+            for k in motion_rows:
+                col[k] = forward
+        if contacts is not None:
+            touching = contacts[i]
+            for k, back, threshold in switches:
+                hit = back and forward < min(0.0, cmd[i]) - threshold
+                if not hit:
+                    for nx, ny in touching:
+                        if nx * ax[k] + ny * ay[k] >= ch[k]:
+                            hit = True
+                            break
+                col[k] = 1.0 if hit else 0.0
+        cols.append(col)
+    return np.array(cols, dtype=np.float64).T.copy()
