@@ -13,11 +13,13 @@ Experiments:
   netlist and population size (the paper's Table 2/3 grid, our controllers).
 * :func:`stagnation` — robots evenly around the box, the stagnation monitor
   disabled vs enabled (a netlist ``wire monitor_on = 1`` switch set to 0 in a
-  variant copy); with the cyclic-behaviour detector's firing counts and the
-  finish rate with its recovery disabled (``wire cycle_on = 1``).
+  variant copy).
+
+* cycles — the same switch mechanism for the cyclic-behaviour detector
+  (``wire cycle_on = 1``) in the ordinary box-push world.
 
 Reports are markdown tables and a matplotlib plot, written by
-:func:`write_box_push_report` / :func:`write_stagnation_report`.
+:func:`write_box_push_report` / :func:`write_variant_report`.
 """
 
 from __future__ import annotations
@@ -41,9 +43,22 @@ from .world import default_scenario, load_scenario
 
 #: Nets a trial counts rising edges of, when the netlist has them.
 EVENT_NETS = ("stall.done", "cycling", "panic")
+#: The cyclic-behaviour run metric: a robot's 100-tick window is cyclic when it
+#: travelled at least 40% of what full speed would cover but ended less than
+#: 35% of that path away from where the window began (motion without progress).
+CYCLE_WINDOW = 100
+CYCLE_PATH = 0.4
+CYCLE_DISPLACEMENT = 0.35
 #: The paper's Fig 6: the box moved about 130 units in 404 steps.
 FIG6_STEPS = 404
 FIG6_UNITS = 130.0
+#: Unit assumption for Fig 6: the figure's run ends with the box pushed off the
+#: edge from the centre, so 130 units is half the arena; our half arena is 20 d.
+UNITS_PER_DIAMETER = 6.5
+#: Kube & Zhang (1993) Table 2, ALN quality 32/32 (every pattern right, i.e.
+#: the fixed-priority teacher): average steps to finish by population; Table 3:
+#: 0 failures of 15 in every cell of that row.
+PAPER_TABLE2_32 = {5: 399, 7: 372, 9: 343, 11: 296, 13: 306, 15: 308, 17: 365, 19: 342}
 
 
 def trial_seed(base: int, netlist: str, robots: int, trial: int) -> int:
@@ -64,7 +79,9 @@ def run_trial(
 
     ``events`` counts, over all robots, the ticks on which each of
     :data:`EVENT_NETS` present in the netlist switched on (the stagnation
-    monitor firing, the cyclic-behaviour detector firing, random motions).
+    monitor firing, the cyclic-behaviour detector firing, random motions);
+    ``cyclic_windows`` is the trajectory metric (see :data:`CYCLE_WINDOW`),
+    summed over robots, out of ``windows``.
     """
     scenario = load_scenario(scenario_path) if scenario_path else default_scenario()
     if robots is not None:
@@ -76,8 +93,22 @@ def run_trial(
     events = {n: 0 for n in EVENT_NETS if any(n in names for names in probe_names)}
     previous: list[np.ndarray | None] = [None] * len(sim.controllers)
     at_fig6: list[float] = []
+    start = sim.world.positions.copy()
+    path = np.zeros(sim.world.n_robots)
+    last = start.copy()
+    cyclic = [0, 0]  # cyclic windows, windows
+    min_path = CYCLE_PATH * CYCLE_WINDOW * scenario.speeds.fast
 
     def on_tick(record) -> None:  # noqa: ANN001 - TickRecord
+        w = sim.world
+        path[:] += np.hypot(*(w.positions - last).T)
+        last[:] = w.positions
+        if w.tick % CYCLE_WINDOW == 0:
+            disp = np.hypot(*(w.positions - start).T)
+            cyclic[0] += int(np.count_nonzero((path >= min_path) & (disp < CYCLE_DISPLACEMENT * path)))
+            cyclic[1] += w.n_robots
+            start[:] = w.positions
+            path[:] = 0.0
         active = [c for c in sim.controllers if len(c.robots)]
         for k, (c, pr) in enumerate(zip(active, record.probes)):
             offset = len(c.behavior_nets)
@@ -105,6 +136,8 @@ def run_trial(
         "box_displacement_at_404": round(at_fig6[0], 6) if at_fig6 else round(w.box_displacement, 6),
         "collisions": int(w.collisions),
         "events": events,
+        "cyclic_windows": cyclic[0],
+        "windows": cyclic[1],
     }
 
 
@@ -177,6 +210,8 @@ class Cell:
     mean_steps: float | None
     mean_displacement: float
     events: dict = field(default_factory=dict)
+    #: fraction of robot-windows the trajectory metric calls cyclic
+    cyclic_fraction: float = 0.0
 
     @property
     def rate(self) -> float:
@@ -195,11 +230,13 @@ def summarise(results: Iterable[dict]) -> list[Cell]:
         for r in rs:
             for k, v in r["events"].items():
                 events[k] = events.get(k, 0) + v
+        windows = sum(r.get("windows", 0) for r in rs)
         cells.append(Cell(
             label, n, len(rs), len(done),
             float(np.mean(done)) if done else None,
             float(np.mean([r["box_displacement"] for r in rs])),
             {k: v / len(rs) for k, v in events.items()},
+            sum(r.get("cyclic_windows", 0) for r in rs) / windows if windows else 0.0,
         ))
     return cells
 
@@ -231,19 +268,30 @@ def netlist_variant(path: str | os.PathLike, switches: dict[str, int], out_dir: 
 
 
 def fig6_comparison(results: Iterable[dict], unit_per_diameter: float) -> dict:
-    """Our mean box travel after 404 steps, in diameters and in the paper's units."""
-    rs = [r for r in results if r["robots"] == 5]
-    if not rs:
-        return {}
-    d = float(np.mean([r["box_displacement_at_404"] for r in rs]))
+    """Box travel after 404 steps with 5 robots, per netlist, in diameters and the paper's units.
+
+    A run that finished before step 404 counts its displacement when it finished.
+    """
+    out: dict[str, dict] = {}
+    for r in results:
+        if r["robots"] == 5:
+            out.setdefault(r.get("label") or r["netlist"], []).append(r)
+    table = {}
+    for label, rs in out.items():
+        d = np.array([r["box_displacement_at_404"] for r in rs])
+        table[label] = {
+            "runs": len(rs),
+            "mean_diameters": round(float(d.mean()), 3),
+            "median_diameters": round(float(np.median(d)), 3),
+            "mean_units": round(float(d.mean()) * unit_per_diameter, 1),
+            "finished_by_404": sum(1 for r in rs if r["finished"] and r["steps"] <= FIG6_STEPS),
+        }
     return {
         "steps": FIG6_STEPS,
         "paper_units": FIG6_UNITS,
-        "paper_diameters": FIG6_UNITS / unit_per_diameter,
-        "ours_diameters": d,
-        "ours_units": d * unit_per_diameter,
         "unit_per_diameter": unit_per_diameter,
-        "runs": len(rs),
+        "paper_diameters": round(FIG6_UNITS / unit_per_diameter, 3),
+        "ours": table,
     }
 
 
@@ -251,8 +299,8 @@ def box_push_table(cells: Sequence[Cell], steps: int) -> str:
     labels = list(dict.fromkeys(c.label for c in cells))
     robots = sorted({c.robots for c in cells})
     by = {(c.label, c.robots): c for c in cells}
-    head = "| robots | " + " | ".join(f"{lab}: finished | {lab}: mean steps" for lab in labels) + " |"
-    rule = "|---:|" + "---:|---:|" * len(labels)
+    head = "| robots | " + " | ".join(f"{lab}: finished | {lab}: mean steps" for lab in labels) + " | paper (ALN 32/32): mean steps |"
+    rule = "|---:|" + "---:|---:|" * len(labels) + "---:|"
     rows = [head, rule]
     for n in robots:
         parts = []
@@ -263,6 +311,7 @@ def box_push_table(cells: Sequence[Cell], steps: int) -> str:
                 continue
             parts.append(f"{c.finished}/{c.trials} ({c.rate:.0%})")
             parts.append("—" if c.mean_steps is None else f"{c.mean_steps:.0f}")
+        parts.append(str(PAPER_TABLE2_32.get(n, "")))
         rows.append(f"| {n} | " + " | ".join(parts) + " |")
     return "\n".join(rows) + f"\n\nA run finishes when the box's centre leaves the arena within {steps} steps; mean steps count finished runs only (as the paper's Table 2).\n"
 
@@ -281,6 +330,10 @@ def plot_box_push(cells: Sequence[Cell], path: str | os.PathLike, steps: int) ->
         pts = [(c.robots, c.mean_steps) for c in cs if c.mean_steps is not None]
         if pts:
             b.plot(*zip(*pts), "o-", label=lab)
+    ns = sorted({c.robots for c in cells} & set(PAPER_TABLE2_32))
+    if ns:
+        b.plot(ns, [PAPER_TABLE2_32[n] for n in ns], "k--", label="paper, Table 2 (ALN 32/32)")
+        b.legend()
     a.set_xlabel("robots")
     a.set_ylabel(f"fraction finished within {steps} steps")
     a.set_ylim(0, 1.05)
@@ -300,17 +353,22 @@ def write_box_push_report(results: list[dict], out_dir: str | os.PathLike, grid:
     out.mkdir(parents=True, exist_ok=True)
     cells = summarise(results)
     fig6 = fig6_comparison(results, unit_per_diameter)
-    text = ["# Box pushing: finish rate by population\n",
+    text = ["# Box pushing: finish rate by population\n\n",
             f"`logicbots experiment box-push`: {grid.trials} seeded trials per cell, step limit {grid.steps}, "
-            f"base seed {grid.base_seed}, scenario {grid.scenario or 'default'}.\n",
+            f"base seed {grid.base_seed}, scenario {Path(grid.scenario).name if grid.scenario else 'default'}.\n\n",
             box_push_table(cells, grid.steps), "\n![finish rate and steps](box_push.png)\n"]
-    if fig6:
+    if fig6["ours"]:
         text.append(
-            f"\n**Fig 6 comparison.** The paper: the box moved about {FIG6_UNITS:g} units in {FIG6_STEPS} steps. "
-            f"Assuming {unit_per_diameter:g} SimbotCity units per robot diameter, that is "
-            f"{fig6['paper_diameters']:.1f} d. Ours, 5 robots, mean over {fig6['runs']} runs per netlist and both "
-            f"netlists: {fig6['ours_diameters']:.1f} d after {FIG6_STEPS} steps "
-            f"(= {fig6['ours_units']:.0f} units); a finished run counts its displacement when it finished.\n")
+            f"\n## Fig 6\n\nThe paper: the box moved about {FIG6_UNITS:g} units in {FIG6_STEPS} steps. "
+            f"Assumption: that run ended with the box off the edge, pushed from the centre, so {FIG6_UNITS:g} units "
+            f"is half the arena — {unit_per_diameter:g} units per robot diameter in our 40 d arena, and "
+            f"{fig6['paper_diameters']:g} d. Ours, 5 robots, box travel after {FIG6_STEPS} steps "
+            "(a run that finished earlier counts its travel when it finished):\n\n"
+            "| netlist | runs | mean travel (d) | median (d) | mean travel (units) | finished by step 404 |\n"
+            "|---|---:|---:|---:|---:|---:|\n")
+        for label, row in fig6["ours"].items():
+            text.append(f"| {label} | {row['runs']} | {row['mean_diameters']:.1f} | {row['median_diameters']:.1f} | "
+                        f"{row['mean_units']:.0f} | {row['finished_by_404']} |\n")
     (out / "box_push.md").write_text("".join(text), encoding="utf-8")
     plot_box_push(cells, out / "box_push.png", grid.steps)
     summary = {"grid": grid.__dict__, "cells": [c.__dict__ | {"rate": c.rate} for c in cells], "fig6": fig6}
@@ -319,30 +377,34 @@ def write_box_push_report(results: list[dict], out_dir: str | os.PathLike, grid:
 
 
 def stagnation_table(cells: Sequence[Cell]) -> str:
-    rows = ["| variant | robots | finished | mean steps | stall fires/run | cycle fires/run | random motions/run |",
-            "|---|---:|---:|---:|---:|---:|---:|"]
+    rows = ["| variant | robots | finished | mean steps | stall fires/run | cycle detector fires/run | sidesteps/run | cyclic windows (metric) |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for c in cells:
         e = c.events
         rows.append(
             f"| {c.label} | {c.robots} | {c.finished}/{c.trials} ({c.rate:.0%}) | "
             f"{'—' if c.mean_steps is None else f'{c.mean_steps:.0f}'} | "
-            f"{e.get('stall.done', 0):.1f} | {e.get('cycling', 0):.1f} | {e.get('panic', 0):.1f} |")
+            f"{e.get('stall.done', 0):.1f} | {e.get('cycling', 0):.1f} | {e.get('panic', 0):.1f} | "
+            f"{c.cyclic_fraction:.1%} |")
     return "\n".join(rows) + "\n"
 
 
-def write_stagnation_report(results: list[dict], out_dir: str | os.PathLike, grid: Grid) -> dict:
+def write_variant_report(
+    results: list[dict], out_dir: str | os.PathLike, grid: Grid, stem: str, title: str, intro: str
+) -> dict:
+    """``STEM.md`` (title, intro, the variant table) and ``STEM.json`` in ``out_dir``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cells = summarise(results)
-    text = ("# Stagnation and cyclic behaviour\n\n"
-            f"`logicbots experiment stagnation`: robots start evenly around the box "
-            f"(scenario {grid.scenario}); {grid.trials} seeded trials per variant, step limit {grid.steps}. "
-            "Variants set the netlist's switch wires: `monitor_on` (the Fig 4 stagnation monitor) and "
-            "`cycle_on` (the cyclic-behaviour detector: 80 ticks turning one way without pushing).\n\n"
-            + stagnation_table(cells))
-    (out / "stagnation.md").write_text(text, encoding="utf-8")
+    where = Path(grid.scenario).name if grid.scenario else "the default world"
+    text = (f"# {title}\n\n{intro} Scenario: {where}; {grid.trials} seeded trials per variant "
+            f"(the same seeds for every variant), step limit {grid.steps}, base seed {grid.base_seed}.\n\n"
+            + stagnation_table(cells)
+            + "\nThe cyclic-window metric: a robot's 100-tick window in which it travelled at least 40% of what "
+            "full speed covers but ended less than 35% of that path from where it began.\n")
+    (out / f"{stem}.md").write_text(text, encoding="utf-8")
     summary = {"grid": grid.__dict__, "cells": [c.__dict__ | {"rate": c.rate} for c in cells]}
-    (out / "stagnation.json").write_text(json.dumps({"summary": summary, "trials": results}, indent=1), encoding="utf-8")
+    (out / f"{stem}.json").write_text(json.dumps({"summary": summary, "trials": results}, indent=1), encoding="utf-8")
     return summary
 
 
@@ -350,6 +412,8 @@ __all__ = [
     "Cell",
     "EVENT_NETS",
     "Grid",
+    "PAPER_TABLE2_32",
+    "UNITS_PER_DIAMETER",
     "box_push_table",
     "fig6_comparison",
     "netlist_variant",
@@ -360,5 +424,5 @@ __all__ = [
     "summarise",
     "trial_seed",
     "write_box_push_report",
-    "write_stagnation_report",
+    "write_variant_report",
 ]

@@ -195,13 +195,25 @@ def test_suppressor_priority_order(sub):
     assert [b.name for b in sub.behaviors] == ["unstick", "avoid", "goal", "herd", "follow", "find"]
 
 
-def test_cycle_detector_fires_after_80_ticks_turning_one_way(sub):
+def test_cycle_detector_fires_after_40_ticks_turning_one_way(sub):
     it, step = stepper(sub)
-    for _ in range(80):
+    for t in range(40):
+        if t == 20:  # one right veer alone does not clear the count ...
+            assert step(**CLEAR, moving=1, lit_r=1) == ("fast forward", "stop")
         assert step(**CLEAR, moving=1, lit_l=1) == ("stop", "fast forward")  # goal: turning left
         assert it.values[sub.net("panic")] == 0
     step(**CLEAR, moving=1, lit_l=1)
     assert it.values[sub.net("cycling")] == 1
+
+
+def test_cycle_detector_is_cleared_by_turning_back(sub):
+    it, step = stepper(sub)
+    for t in range(100):
+        step(**CLEAR, moving=1, lit_l=1)
+        if t % 30 == 29:  # ... but two in a row do
+            step(**CLEAR, moving=1, lit_r=1)
+            step(**CLEAR, moving=1, lit_r=1)
+        assert it.values[sub.net("cycling")] == 0
 
 
 def test_switch_variants_disable_the_monitor(sub, tmp_path):

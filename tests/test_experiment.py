@@ -61,14 +61,17 @@ def test_summary_counts_finishes_and_averages_finished_steps_only():
     assert (cell.finished, cell.trials, cell.mean_steps) == (2, 3, 400.0)
     assert cell.events == {"panic": 2.0} and cell.rate == pytest.approx(2 / 3)
     table = box_push_table([cell], 1000)
-    assert "| 5 | 2/3 (67%) | 400 |" in table
+    assert "| 5 | 2/3 (67%) | 400 | 399 |" in table  # with the paper's Table 2 (32/32) beside it
 
 
 def test_fig6_comparison_converts_units():
-    rs = [{"robots": 5, "box_displacement_at_404": 6.5}, {"robots": 5, "box_displacement_at_404": 7.5},
-          {"robots": 7, "box_displacement_at_404": 99.0}]
+    rs = [{"netlist": "x.net", "robots": 5, "box_displacement_at_404": 6.5, "finished": False, "steps": 1000},
+          {"netlist": "x.net", "robots": 5, "box_displacement_at_404": 7.5, "finished": True, "steps": 300},
+          {"netlist": "x.net", "robots": 7, "box_displacement_at_404": 99.0, "finished": True, "steps": 100}]
     f = fig6_comparison(rs, 10.0)
-    assert f["ours_diameters"] == 7.0 and f["ours_units"] == 70.0 and f["paper_diameters"] == 13.0
+    assert f["paper_diameters"] == 13.0
+    assert f["ours"] == {"x.net": {"runs": 2, "mean_diameters": 7.0, "median_diameters": 7.0,
+                                   "mean_units": 70.0, "finished_by_404": 1}}
 
 
 def test_report_writes_table_plot_and_json(tmp_path):
@@ -76,7 +79,7 @@ def test_report_writes_table_plot_and_json(tmp_path):
     results = run_grid(grid, workers=1)
     write_box_push_report(results, tmp_path, grid, 10.0)
     md = (tmp_path / "box_push.md").read_text()
-    assert "| 2 | 0/2 (0%) | — |" in md and "box_push.png" in md
+    assert "| 2 | 0/2 (0%) | — |  |" in md and "box_push.png" in md
     assert (tmp_path / "box_push.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     data = json.loads((tmp_path / "box_push.json").read_text())
     assert len(data["trials"]) == 2
@@ -110,3 +113,15 @@ def test_cli_stagnation_small(tmp_path, capsys):
                  "-o", str(tmp_path)]) == 0
     md = (tmp_path / "stagnation.md").read_text()
     assert "| monitor off | 8 |" in md and "| monitor on | 8 |" in md
+
+
+def test_cli_cycles_small(tmp_path, capsys):
+    assert main(["experiment", "cycles", "--robots", "2", "--seeds", "1", "--steps", "120", "--workers", "1",
+                 "-o", str(tmp_path)]) == 0
+    md = (tmp_path / "cycles.md").read_text()
+    assert "| cycle detector off | 2 |" in md and "| cycle detector on | 2 |" in md
+
+
+def test_trial_reports_the_cyclic_window_metric():
+    r = run_trial(SUB, None, 2, 3, 300)
+    assert r["windows"] == 2 * 3 and 0 <= r["cyclic_windows"] <= r["windows"]

@@ -10,7 +10,7 @@ import tempfile
 from pathlib import Path
 
 from ..errors import LogicbotsError
-from ..experiment import Grid, netlist_variant, run_grid, write_box_push_report, write_stagnation_report
+from ..experiment import UNITS_PER_DIAMETER, Grid, netlist_variant, run_grid, write_box_push_report, write_variant_report
 from ..world import load_scenario
 from .progress import Progress
 
@@ -60,8 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--netlists", nargs="+", default=list(NETLISTS), metavar="FILE",
                    help="netlists to compare (default avoid_goal_find.net subsumption.net)")
     b.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: the paper's world)")
-    b.add_argument("--units-per-diameter", type=float, default=10.0, metavar="U",
-                   help="SimbotCity units per robot diameter for the Fig 6 comparison (default 10)")
+    b.add_argument("--units-per-diameter", type=float, default=UNITS_PER_DIAMETER, metavar="U",
+                   help=f"SimbotCity units per robot diameter for the Fig 6 comparison (default {UNITS_PER_DIAMETER:g}: "
+                   "Fig 6's 130 units taken as half the arena)")
     _common(b, 1000, 20)
     b.set_defaults(run=run_box_push)
 
@@ -77,6 +78,21 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--scenario", default=STAGNATION, metavar="FILE", help="scenario (default scenarios/stagnation.yaml)")
     _common(s, 1000, 20)
     s.set_defaults(run=run_stagnation)
+
+    c = esub.add_parser(
+        "cycles",
+        help="the cyclic-behaviour detector off vs on: how often it fires, the finish rate",
+        description=(
+            "Run subsumption.net (or --netlist) with its switch wire cycle_on set to 0 and 1 and write "
+            "cycles.md and cycles.json to --output: finish rate, detector fires per run and the trajectory "
+            "metric of cyclic motion."
+        ),
+    )
+    c.add_argument("--netlist", default=NETLISTS[1], metavar="FILE", help="netlist with the switch wires")
+    c.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: the paper's world)")
+    c.add_argument("--robots", type=int, default=5, metavar="N", help="robots (default 5)")
+    _common(c, 1000, 40)
+    c.set_defaults(run=run_cycles)
 
 
 def _bar(label: str):
@@ -105,27 +121,48 @@ def run_box_push(args: argparse.Namespace) -> int:
     return 0
 
 
-VARIANTS = (
+STAGNATION_VARIANTS = (
     ("monitor off", {"monitor_on": 0, "cycle_on": 0}),
     ("monitor on", {"monitor_on": 1, "cycle_on": 0}),
     ("monitor + cycle detector", {"monitor_on": 1, "cycle_on": 1}),
 )
+CYCLE_VARIANTS = (
+    ("cycle detector off", {"monitor_on": 1, "cycle_on": 0}),
+    ("cycle detector on", {"monitor_on": 1, "cycle_on": 1}),
+)
 
 
-def run_stagnation(args: argparse.Namespace) -> int:
+def _run_variants(args: argparse.Namespace, variants, robots: int, stem: str, title: str, intro: str) -> int:
     if args.seeds < 1 or args.steps < 1:
         raise LogicbotsError("--seeds and --steps must be >= 1")
-    robots = load_scenario(args.scenario).n_robots  # the scenario's own fixed poses
     with tempfile.TemporaryDirectory(prefix="logicbots-variants-") as tmp:
-        paths = tuple(netlist_variant(args.netlist, sw, tmp) for _, sw in VARIANTS)
+        paths = tuple(netlist_variant(args.netlist, sw, tmp) for _, sw in variants)
         grid = Grid(paths, (robots,), args.seeds, args.steps, args.seed, args.scenario,
-                    labels=tuple(name for name, _ in VARIANTS), seed_key=Path(args.netlist).name)
-        bar, update = _bar("stagnation")
+                    labels=tuple(name for name, _ in variants), seed_key=Path(args.netlist).name)
+        bar, update = _bar(stem)
         with bar:
             results = run_grid(grid, workers=args.workers, progress=update)
-    summary = write_stagnation_report(results, args.output, grid)
+    summary = write_variant_report(results, args.output, grid, stem, title, intro)
     if args.json:
         print(json.dumps(summary, indent=1))
     else:
-        print((Path(args.output) / "stagnation.md").read_text(encoding="utf-8"))
+        print((Path(args.output) / f"{stem}.md").read_text(encoding="utf-8"))
     return 0
+
+
+def run_stagnation(args: argparse.Namespace) -> int:
+    robots = load_scenario(args.scenario).n_robots  # the scenario's own fixed poses
+    return _run_variants(
+        args, STAGNATION_VARIANTS, robots, "stagnation", "Stagnation: robots evenly around the box",
+        "`logicbots experiment stagnation`: robots start evenly around the box, so their forces cancel. "
+        "Variants set the netlist's switch wires `monitor_on` (the Fig 4 stagnation monitor: 60 ticks "
+        "without forward motion start a sidestep) and `cycle_on` (the cyclic-behaviour detector).",
+    )
+
+
+def run_cycles(args: argparse.Namespace) -> int:
+    return _run_variants(
+        args, CYCLE_VARIANTS, args.robots, "cycles", "Cyclic behaviour: detector off vs on",
+        "`logicbots experiment cycles`: the netlist's cyclic-behaviour detector (40 ticks veering one way "
+        "without pushing or turning back start a sidestep) switched off and on, stagnation monitor on.",
+    )
