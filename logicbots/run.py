@@ -47,10 +47,16 @@ class Thresholders:
         greater = np.array([i.compare == ">" for i in netlist.inputs], dtype=bool)
         return cls(sensor, threshold.reshape(-1, 1), greater.reshape(-1, 1))
 
+    def __post_init__(self) -> None:
+        # r < t is exactly -r > -t (negation is exact), so both comparisons
+        # become one: sign * r > sign * t with sign = +1 for '>', -1 for '<'.
+        sign = np.where(self.greater, 1.0, -1.0)
+        object.__setattr__(self, "_sign", sign)
+        object.__setattr__(self, "_signed_threshold", sign * self.threshold)
+
     def __call__(self, readings: np.ndarray) -> np.ndarray:
         """Input bits ``(n_inputs, n)`` from readings ``(n_sensors, n)``."""
-        r = readings[self.sensor]
-        return np.where(self.greater, r > self.threshold, r < self.threshold)
+        return readings[self.sensor] * self._sign > self._signed_threshold
 
 
 def motor_bits(netlist: Netlist, side: str) -> tuple[int, int] | None:
@@ -86,6 +92,12 @@ class Controller:
         self.thresholders = Thresholders.of(netlist)
         self.left = motor_bits(netlist, "left")
         self.right = motor_bits(netlist, "right")
+        # Row w of this matrix weighs wheel w's (msb, lsb) outputs by (2, 1); a missing motor's row is 0.
+        self._motor_weights = np.zeros((2, len(netlist.outputs)), dtype=np.int64)
+        for w, rows in enumerate((self.left, self.right)):
+            if rows is not None:
+                self._motor_weights[w, rows[0]] += 2
+                self._motor_weights[w, rows[1]] += 1
         self.behavior_nets = tuple(b.active for b in netlist.behaviors)
         self.arbiter_nets = tuple(dict.fromkeys(
             n for a in netlist.arbiters for n in (a.active, a.signal) if n is not None
@@ -115,14 +127,8 @@ class Controller:
 
     def motor_codes(self, outputs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Left and right wheel command codes 0..3 (``ir.MOTOR_COMMANDS``)."""
-        zero = np.zeros(outputs.shape[1], dtype=np.int64)
-
-        def code(rows: tuple[int, int] | None) -> np.ndarray:
-            if rows is None:
-                return zero
-            return 2 * outputs[rows[0]].astype(np.int64) + outputs[rows[1]]
-
-        return code(self.left), code(self.right)
+        codes = self._motor_weights @ outputs  # 2 * msb + lsb per wheel, one call for both
+        return codes[0], codes[1]
 
 
 @dataclass

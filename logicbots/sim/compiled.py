@@ -85,6 +85,8 @@ def draw_random_bits(netlist: Netlist, rng: np.random.Generator, lanes: int) -> 
     loop calls this once per tick with the run's one Generator and hands the
     same array to whichever evaluator it uses.
     """
+    if not netlist.rand_nets:
+        return np.zeros((0, lanes), dtype=bool)  # drawing nothing would not move the Generator either
     p = np.array([float(netlist.cells[n].param) for n in netlist.rand_nets], dtype=float)
     return rng.random((len(p), lanes)) < p[:, None]
 
@@ -214,6 +216,10 @@ class Evaluator:
         self._next_rows = np.array([row[nl.cells[n].args[0]] for n in nl.dff_nets], dtype=np.intp)
         self._output_rows = np.array([row[n] for n in nl.output_nets], dtype=np.intp)
         self._probe_rows = np.array([row[n] for n in probes], dtype=np.intp)
+        # Outputs then probes: one gather and one unpack per tick.
+        self._result_rows = np.concatenate([self._output_rows, self._probe_rows])
+        # Lane j's weight 2**j: up to 64 lanes, packing is one matrix product.
+        self._lane_weights = np.uint64(1) << np.arange(lanes, dtype=WORD) if lanes <= 64 else None
         self._init = np.array(
             [ALL_ONES if nl.cells[n].param else 0 for n in nl.dff_nets], dtype=WORD
         )
@@ -258,15 +264,18 @@ class Evaluator:
         inputs = self._shaped(inputs, self.n_inputs, "inputs")
         rand = self._shaped(rand, self.n_rand, "rand")
         buf = self.buffer
+        weights = self._lane_weights
         if self.n_inputs:
-            buf[: self.n_inputs] = pack(inputs, self.words)
+            buf[: self.n_inputs] = (inputs @ weights)[:, None] if weights is not None else pack(inputs, self.words)
         if self.n_rand:
-            buf[self.n_inputs : self.n_inputs + self.n_rand] = pack(rand, self.words)
+            rows = slice(self.n_inputs, self.n_inputs + self.n_rand)
+            buf[rows] = (rand @ weights)[:, None] if weights is not None else pack(rand, self.words)
         self._comb()
-        result = StepResult(
-            unpack(buf[self._output_rows], self.lanes),
-            unpack(buf[self._probe_rows], self.lanes),
-        )
+        # The gathered rows are a fresh C-contiguous (k, W) array: its bytes are the lanes, little-endian.
+        words = buf[self._result_rows]
+        bits = np.unpackbits(words.view(np.uint8), axis=1, count=self.lanes, bitorder="little").view(bool)
+        n_out = len(self._output_rows)
+        result = StepResult(bits[:n_out], bits[n_out:])
         self._latch()
         return result
 

@@ -394,15 +394,14 @@ class World:
         override, or the scenario's ``noise``) is drawn from the world's rng.
         """
         idx = self._all if robots is None else np.asarray(robots, dtype=np.int64)
-        plan = self._plan(specs)
+        plan, noise = self._plan_and_noise(specs)
         if self.sensing == "fast":
             fast = sense_scalar if self.n_robots < SCALAR_BELOW else sense_fast
             out = fast(plan, self.truth(), self.ambient, idx)
         else:
             out = reference.sense(self, plan.specs, idx)
-        if plan.noise or self.scenario.noise > 0:
-            for k, sigma in self._noise(plan):
-                out[k] += self.rng.normal(0.0, sigma, size=len(idx))
+        for k, sigma in noise:
+            out[k] += self.rng.normal(0.0, sigma, size=len(idx))
         return out
 
     def _noise(self, plan: Plan) -> list[tuple[int, float]]:
@@ -416,13 +415,20 @@ class World:
 
     def _plan(self, specs: "list[SensorSpec] | tuple[SensorSpec, ...]") -> Plan:
         """The digested sensor list, cached by identity (the tick loop passes the same list)."""
+        return self._plan_and_noise(specs)[0]
+
+    def _plan_and_noise(
+        self, specs: "list[SensorSpec] | tuple[SensorSpec, ...]"
+    ) -> tuple[Plan, list[tuple[int, float]]]:
+        """The plan and its noisy rows (``_noise``), both made once per sensor list."""
         hit = self._plans.get(id(specs))
         if hit is None or hit[0] is not specs:
             if len(self._plans) >= 64:  # callers passing fresh lists: keep the cache small
                 self._plans.clear()
-            hit = (specs, Plan.of(self.resolve_specs(specs)))
+            plan = Plan.of(self.resolve_specs(specs))
+            hit = (specs, plan, self._noise(plan))
             self._plans[id(specs)] = hit
-        return hit[1]
+        return hit[1], hit[2]
 
     def drive(self, left: np.ndarray, right: np.ndarray) -> None:
         """Set wheel target speeds (diameters per tick) for every robot.
