@@ -196,17 +196,20 @@ def test_contact_reading_paths_agree():
     # bump switches and the same collision count on the same crowd.
     s = parse_scenario("arena: {size: 14}\nrobots: 40\n")
     bump = (SensorSpec("bump", "switch", 0, 120, 1), SensorSpec("back", "switch", 180, 120, 1))
-    worlds = [World(s, np.random.default_rng(6)), World(s, np.random.default_rng(6))]
+    # A third world switches path every few ticks: the pairs carried from one
+    # tick to the next (for counting new collisions) survive the hand-over.
+    worlds = [World(s, np.random.default_rng(6)) for _ in range(3)]
     worlds[0].FEW_CONTACTS = 10**9
     worlds[1].FEW_CONTACTS = -1
     fired = 0
-    for _ in range(150):
+    for tick in range(150):
+        worlds[2].FEW_CONTACTS = 10**9 if tick % 7 < 3 else -1
         readings = [w.sense(bump) for w in worlds]
-        assert readings[0].tolist() == readings[1].tolist()
+        assert readings[0].tolist() == readings[1].tolist() == readings[2].tolist()
         fired += int(readings[0].sum())
         for w in worlds:
             left = np.where(readings[0][0] > 0.5, -0.05, 0.1)
             w.drive(left, np.full(40, 0.1))
             w.step()
-    assert worlds[0].collisions == worlds[1].collisions > 50
+    assert worlds[0].collisions == worlds[1].collisions == worlds[2].collisions > 50
     assert fired > 100

@@ -115,6 +115,7 @@ class World:
         self._vel_buf.set_float_buf(self._vel)
         self.command = np.zeros(n)  # commanded forward speed, d/tick (for the back switch)
         self._pairs_prev = np.zeros(0, dtype=np.int64)
+        self._pairs_prev_keys: set[int] | None = set()  # the same pairs as a set, when current
         self.contacts = ContactSet.empty()
         self._all = np.arange(n)
         self._plans: dict[int, tuple[object, Plan]] = {}
@@ -304,15 +305,16 @@ class World:
         buf.clear()
         pb.get_space_arbiters(self.space, _ARB_INT | pb.ArbiterFields.NORMAL, buf)
         ints = np.frombuffer(buf.int_buf(), dtype=np.uintp).reshape(-1, 3)
+        if len(ints) <= self.FEW_CONTACTS:
+            self._few_contacts(ints.tolist(), buf.float_buf())
+            return
         touching = ints[:, 2] > 0
         if not touching.any():
             self.contacts = ContactSet.empty()
             self._pairs_prev = self._pairs_prev[:0]
+            self._pairs_prev_keys = None
             return
         normals = np.frombuffer(buf.float_buf()).reshape(-1, 2)
-        if len(ints) <= self.FEW_CONTACTS:
-            self._few_contacts(ints.tolist(), normals.ravel().tolist())
-            return
         a = self._code_of(ints[touching, 0].astype(np.uint64))
         b = self._code_of(ints[touching, 1].astype(np.uint64))
         normal = normals[touching]
@@ -331,28 +333,43 @@ class World:
         else:
             self.collisions += len(keys)
         self._pairs_prev = keys
+        self._pairs_prev_keys = None
 
-    def _few_contacts(self, rows: list, flat_normals: list) -> None:
-        """``_read_contacts`` in plain Python: a few dozen arbiters cost less this way."""
+    def _few_contacts(self, rows: list, normal_bytes: object) -> None:
+        """``_read_contacts`` in plain Python: a few dozen arbiters cost less this way (normals: the raw float buffer).
+
+        The touching pairs are also kept as a Python set, so the next tick's
+        count of new collisions is a set difference, with no array round trip.
+        """
         n = self.n_robots
         wall = n + 1
         code = self._code_dict
         robot, nx, ny, keys = [], [], [], set()
+        flat_normals = None
         for r, (ia, ib, count) in enumerate(rows):
             if not count:
                 continue
             a, b = code.get(ia, wall), code.get(ib, wall)
             if a >= n and b >= n:
                 continue
+            if flat_normals is None:
+                flat_normals = memoryview(normal_bytes).cast("d")
             x, y = flat_normals[2 * r], flat_normals[2 * r + 1]
             if a < n:
                 robot.append(a), nx.append(x), ny.append(y)
             if b < n:
                 robot.append(b), nx.append(-x), ny.append(-y)
             keys.add(min(a, b) * (n + 2) + max(a, b))
-        self.contacts = ContactSet(np.array(robot, dtype=np.int64), np.array(nx), np.array(ny))
-        self.collisions += len(keys - set(self._pairs_prev.tolist()))
-        self._pairs_prev = np.array(sorted(keys), dtype=np.int64)
+        self.contacts = (
+            ContactSet(np.array(robot, dtype=np.int64), np.array(nx), np.array(ny)) if robot else ContactSet.empty()
+        )
+        prev = self._pairs_prev_keys
+        if prev is None:
+            prev = set(self._pairs_prev.tolist())
+        if keys != prev:
+            self.collisions += len(keys - prev)
+            self._pairs_prev = np.array(sorted(keys), dtype=np.int64)
+        self._pairs_prev_keys = keys
 
     def _code_of(self, ids: np.ndarray) -> np.ndarray:
         pos = np.searchsorted(self._id_sorted, ids)
