@@ -239,6 +239,29 @@ def test_probes_and_state_setter():
     assert ev.state.tolist() == [[0, 0, 1, 0], [1, 0, 0, 1]]
 
 
+def test_step_and_step_packed_interleave_on_one_and_two_words():
+    # step on <= 64 lanes keeps its values in Python ints and writes back only
+    # the registers: step_packed and combinational afterwards still see the state.
+    nl = counter_netlist()
+    for lanes in (5, 64, 70):
+        ev, ref = Evaluator(nl, lanes), Evaluator(nl, lanes)
+        enable = np.random.default_rng(lanes).random((6, 1, lanes)) < 0.7
+        for t in range(6):
+            if t % 2:
+                got = unpack(ev.step_packed(pack(enable[t], ev.words)), lanes)
+            else:
+                got = ev.step(enable[t]).outputs
+            assert np.array_equal(got, ref.step(enable[t]).outputs)
+            assert np.array_equal(ev.state, ref.state)
+        nets = [nl.net("carry")]
+        zero = np.zeros((0, ev.words), dtype=np.uint64)
+        state = pack(ev.state, ev.words)
+        assert np.array_equal(
+            ev.combinational(pack(enable[0], ev.words), zero, state, nets),
+            ref.combinational(pack(enable[0], ref.words), zero, state, nets),
+        )
+
+
 def test_bad_shapes_are_refused():
     ev = Evaluator(counter_netlist(), 5)
     with pytest.raises(ValueError, match="expected shape"):

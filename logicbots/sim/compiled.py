@@ -12,7 +12,9 @@ cell, in the netlist's levelised order, each writing into a preallocated row
 (the approach of PyRTL's FastSimulation).  :class:`Evaluator` binds that code
 to a buffer for a given number of lanes and keeps the register state.  Up to
 64 lanes (one word) a second generated function runs the same logic on Python
-ints, one operator per cell, because numpy's ~0.5 µs per call would dominate.
+ints, one operator per cell, because numpy's ~0.5 µs per call would dominate;
+``step`` then packs the lanes with one matrix product and keeps the values as
+ints until the outputs and probes are unpacked.
 
 Buffer layout: one ``(rows, W)`` array of little-endian uint64, ``W =
 ceil(N / 64)``; lane ``j`` is bit ``j % 64`` of word ``j // 64``.  Rows are
@@ -218,8 +220,10 @@ class Evaluator:
         self._probe_rows = np.array([row[n] for n in probes], dtype=np.intp)
         # Outputs then probes: one gather and one unpack per tick.
         self._result_rows = np.concatenate([self._output_rows, self._probe_rows])
+        self._result_rows_list = self._result_rows.tolist()
+        self._next_rows_list = self._next_rows.tolist()
         # Lane j's weight 2**j: up to 64 lanes, packing is one matrix product.
-        self._lane_weights = np.uint64(1) << np.arange(lanes, dtype=WORD) if lanes <= 64 else None
+        self._lane_weights = np.uint64(1) << np.arange(min(lanes, 64), dtype=WORD)
         self._init = np.array(
             [ALL_ONES if nl.cells[n].param else 0 for n in nl.dff_nets], dtype=WORD
         )
@@ -237,7 +241,7 @@ class Evaluator:
         """Up to 64 lanes: the logic on Python ints, clear of numpy's per-call overhead."""
         namespace = {"M": (1 << 64) - 1}
         exec(self.program.int_code, namespace)
-        kernel = namespace["kernel"]
+        kernel = self._kernel = namespace["kernel"]
         column = self.buffer[:, 0]
         n_sources = self.program.n_sources
 
@@ -263,13 +267,13 @@ class Evaluator:
         """One tick for every lane: bool arrays in, bool arrays out."""
         inputs = self._shaped(inputs, self.n_inputs, "inputs")
         rand = self._shaped(rand, self.n_rand, "rand")
+        if self.words == 1:
+            return self._step_one_word(inputs, rand)
         buf = self.buffer
-        weights = self._lane_weights
         if self.n_inputs:
-            buf[: self.n_inputs] = (inputs @ weights)[:, None] if weights is not None else pack(inputs, self.words)
+            buf[: self.n_inputs] = pack(inputs, self.words)
         if self.n_rand:
-            rows = slice(self.n_inputs, self.n_inputs + self.n_rand)
-            buf[rows] = (rand @ weights)[:, None] if weights is not None else pack(rand, self.words)
+            buf[self.n_inputs : self.n_inputs + self.n_rand] = pack(rand, self.words)
         self._comb()
         # The gathered rows are a fresh C-contiguous (k, W) array: its bytes are the lanes, little-endian.
         words = buf[self._result_rows]
@@ -278,6 +282,29 @@ class Evaluator:
         result = StepResult(bits[:n_out], bits[n_out:])
         self._latch()
         return result
+
+    def _step_one_word(self, inputs: np.ndarray, rand: np.ndarray) -> StepResult:
+        """``step`` for up to 64 lanes, on Python ints from packing to unpacking.
+
+        The kernel's values stay in a list: only the outputs and probes are
+        turned back into an array and only the registers are written to the
+        buffer (so between ticks the buffer holds the register state, which is
+        all that ``state``, ``step_packed`` and ``combinational`` read of it).
+        """
+        weights = self._lane_weights
+        sources = (inputs @ weights).tolist() if self.n_inputs else []
+        if self.n_rand:
+            sources += (rand @ weights).tolist()
+        if self.n_dff:
+            sources += self.buffer[self._dff_rows, 0].tolist()
+        values = self._kernel(sources)
+        words = np.array([values[r] for r in self._result_rows_list], dtype=WORD)
+        bits = np.unpackbits(words.view(np.uint8).reshape(-1, 8), axis=1, count=self.lanes, bitorder="little")
+        bits = bits.view(bool)
+        if self.n_dff:
+            self.buffer[self._dff_rows, 0] = [values[r] for r in self._next_rows_list]
+        n_out = len(self._output_rows)
+        return StepResult(bits[:n_out], bits[n_out:])
 
     def step_packed(self, inputs: np.ndarray, rand: np.ndarray | None = None) -> np.ndarray:
         """One tick on packed words ``(n_inputs, W)``, ``(n_rand, W)``; returns output words."""

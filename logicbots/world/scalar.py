@@ -106,6 +106,8 @@ class _Digest:
             cones.setdefault((self.off[k], self.ch[k], self.ce[k], self.sh[k]), []).append(k)
         self.box_cones = [(rows[0], max(rng[k] for k in rows), rows) for rows in cones.values()]
         self.wall_reach = max((rng[k] for k in obstacle_rows), default=0.0) + RADIUS
+        # (row, farthest wall distance that can still read > 0), with slack for rounding.
+        self.wall_sensors = [(k, (rng[k] + RADIUS) * (1.0 + BOUND_SLACK)) for k in obstacle_rows]
         # Light sensors on the same axis sample the ambient field at the same
         # point: one lookup per distinct offset, shared by its rows.
         groups: dict[float, list[int]] = {}
@@ -159,7 +161,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
     kinds, off, ch, ce, sh, rng = d.kinds, d.off, d.ch, d.ce, d.sh, d.rng
     robot_sensors, nearest_rows, reach2 = d.robot_sensors, d.nearest_rows, d.reach2
     obstacle, obstacle_rows, box_rows, wall_reach = d.obstacle, d.obstacle_rows, d.box_rows, d.wall_reach
-    box_cones = d.box_cones
+    box_cones, wall_sensors = d.box_cones, d.wall_sensors
     see_robots = bool(robot_sensors) and n_all > 1
     box_far = truth.box_size * math.sqrt(0.5) + d.box_range + RADIUS
     box_far2 = box_far * box_far
@@ -277,7 +279,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
         edge = min(px, size - px, py, size - py)
         if obstacle_rows and edge <= wall_reach:
             faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))
-            for k in obstacle_rows:
+            for k, lim in wall_sensors:
                 if edge - RADIUS > rng[k]:
                     continue
                 best = t[k]
@@ -286,6 +288,8 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                     (ax[k] * ce[k] - ay[k] * sh[k], ay[k] * ce[k] + ax[k] * sh[k]),
                 )
                 for dw, nx, ny in faces:
+                    if dw > lim:
+                        continue  # seen at >= dw (edge rays: dw / cos), beyond range: reads 0 either way
                     if nx * ax[k] + ny * ay[k] >= ch[k] and dw < best:
                         best = dw
                     for ex, ey in edges_k:
@@ -303,8 +307,9 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
             else:
                 x = px + RADIUS * ax[k]
                 y = py + RADIUS * ay[k]
-                gx = min(max(x / spacing, 0.0), top)
-                gy = min(max(y / spacing, 0.0), top)
+                gx, gy = x / spacing, y / spacing
+                gx = 0.0 if gx < 0.0 else (top if gx > top else gx)  # min(max(., 0), top), without the calls
+                gy = 0.0 if gy < 0.0 else (top if gy > top else gy)
                 ix, iy = int(gx), int(gy)
                 fx, fy = gx - ix, gy - iy
                 fx0 = 1 - fx
