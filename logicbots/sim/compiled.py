@@ -87,10 +87,24 @@ def draw_random_bits(netlist: Netlist, rng: np.random.Generator, lanes: int) -> 
     loop calls this once per tick with the run's one Generator and hands the
     same array to whichever evaluator it uses.
     """
-    if not netlist.rand_nets:
+    p = _rand_probabilities(netlist)
+    if not len(p):
         return np.zeros((0, lanes), dtype=bool)  # drawing nothing would not move the Generator either
-    p = np.array([float(netlist.cells[n].param) for n in netlist.rand_nets], dtype=float)
-    return rng.random((len(p), lanes)) < p[:, None]
+    return rng.random((len(p), lanes)) < p
+
+
+_RAND_P: dict[int, tuple[Netlist, np.ndarray]] = {}
+
+
+def _rand_probabilities(netlist: Netlist) -> np.ndarray:
+    """``(n_rand, 1)`` probabilities of the RAND cells, cached by identity (``rand_nets`` scans every cell)."""
+    hit = _RAND_P.get(id(netlist))
+    if hit is None or hit[0] is not netlist:
+        if len(_RAND_P) >= 64:
+            _RAND_P.clear()
+        p = np.array([float(netlist.cells[n].param) for n in netlist.rand_nets], dtype=float).reshape(-1, 1)
+        hit = _RAND_P[id(netlist)] = (netlist, p)
+    return hit[1]
 
 
 @dataclass(frozen=True)

@@ -465,8 +465,9 @@ class World:
         self.command = forward
         if self.sensing == "fast":
             ctrl = self._vel[self._rows_ctrl]  # a view: rows written by the next step()
-            ctrl[:, 0] = forward / dt * np.cos(mid)
-            ctrl[:, 1] = forward / dt * np.sin(mid)
+            speed = forward / dt
+            ctrl[:, 0] = speed * np.cos(mid)
+            ctrl[:, 1] = speed * np.sin(mid)
             ctrl[:, 2] = spin
         else:
             for k, c in enumerate(self.controls):
