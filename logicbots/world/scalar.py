@@ -104,7 +104,9 @@ class _Digest:
         cones: dict[tuple[float, float, float, float], list[int]] = {}
         for k in box_rows:
             cones.setdefault((self.off[k], self.ch[k], self.ce[k], self.sh[k]), []).append(k)
-        self.box_cones = [(rows[0], max(rng[k] for k in rows), rows) for rows in cones.values()]
+        self.box_cones = [
+            (rows[0], max(rng[k] for k in rows), rows, all(k in self.obstacle for k in rows)) for rows in cones.values()
+        ]
         self.wall_reach = max((rng[k] for k in obstacle_rows), default=0.0) + RADIUS
         # (row, farthest wall distance that can still read > 0), with slack for rounding.
         self.wall_sensors = [(k, (rng[k] + RADIUS) * (1.0 + BOUND_SLACK)) for k in obstacle_rows]
@@ -172,6 +174,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
     bound = half_box * math.sqrt(2.0) * (1.0 + BOUND_SLACK) + BOUND_SLACK  # the box's bounding circle
     bound2 = bound * bound
     size = truth.arena_size
+    slack = BOUND_SLACK * (1.0 + size)  # far above the rounding of lengths on this scale
     flat_ambient = ambient.variation == 0
     lat = ambient.lattice
     lat_rows = None if flat_ambient else _lattice_rows(lat)
@@ -228,6 +231,28 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                     elif tk < t[k]:
                         t[k] = tk
 
+        edge = min(px, size - px, py, size - py)
+        if obstacle_rows and edge <= wall_reach:
+            faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))
+            for k, lim in wall_sensors:
+                if edge - RADIUS > rng[k]:
+                    continue
+                best = t[k]
+                edges_k = (
+                    (ax[k] * ce[k] + ay[k] * sh[k], ay[k] * ce[k] - ax[k] * sh[k]),
+                    (ax[k] * ce[k] - ay[k] * sh[k], ay[k] * ce[k] + ax[k] * sh[k]),
+                )
+                for dw, nx, ny in faces:
+                    if dw > lim:
+                        continue  # seen at >= dw (edge rays: dw / cos), beyond range: reads 0 either way
+                    if nx * ax[k] + ny * ay[k] >= ch[k] and dw < best:
+                        best = dw
+                    for ex, ey in edges_k:
+                        c = nx * ex + ny * ey
+                        if c > 1e-12 and dw / c < best:
+                            best = dw / c
+                t[k] = best
+
         lit = []  # (rows, tb, qx, qy): light rows that see the lit box, by cone
         dcx, dcy = px - bcx, py - bcy
         dc2 = dcx * dcx + dcy * dcy
@@ -238,9 +263,18 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
             vx, vy = cx - ox, cy - oy
             dist = math.hypot(vx, vy)
             wx, wy = ca * vx - sa * vy, sa * vx + ca * vy
-            for k, reach_k, rows in box_cones:
+            for k, reach_k, rows, obstacle_only in box_cones:
                 if dist - RADIUS > reach_k:
                     continue  # every point of the box is out of these sensors' range
+                if obstacle_only:
+                    # Nothing of the box is nearer than ``dist`` (an edge-ray
+                    # hit only up to rounding, hence the slack): a sensor that
+                    # already sees a robot or wall that close cannot change.
+                    for r in rows:
+                        if t[r] > dist - slack:
+                            break
+                    else:
+                        continue
                 a_x, a_y, c_e, s_h = ax[k], ay[k], ce[k], sh[k]
                 if dist == 0 or wx * a_x + wy * a_y >= dist * ch[k]:
                     tb, qx, qy = dist, px + wx, py + wy  # no edge ray can come closer
@@ -275,28 +309,6 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                             seen = []
                             lit.append((seen, tb, qx, qy))
                         seen.append(r)
-
-        edge = min(px, size - px, py, size - py)
-        if obstacle_rows and edge <= wall_reach:
-            faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))
-            for k, lim in wall_sensors:
-                if edge - RADIUS > rng[k]:
-                    continue
-                best = t[k]
-                edges_k = (
-                    (ax[k] * ce[k] + ay[k] * sh[k], ay[k] * ce[k] - ax[k] * sh[k]),
-                    (ax[k] * ce[k] - ay[k] * sh[k], ay[k] * ce[k] + ax[k] * sh[k]),
-                )
-                for dw, nx, ny in faces:
-                    if dw > lim:
-                        continue  # seen at >= dw (edge rays: dw / cos), beyond range: reads 0 either way
-                    if nx * ax[k] + ny * ay[k] >= ch[k] and dw < best:
-                        best = dw
-                    for ex, ey in edges_k:
-                        c = nx * ex + ny * ey
-                        if c > 1e-12 and dw / c < best:
-                            best = dw / c
-                t[k] = best
 
         for k in nearest_rows:
             col[k] = _prox(t[k], rng[k])
