@@ -13,7 +13,7 @@ import pytest
 
 from logicbots.cli import main
 from logicbots.experiment import netlist_variant, run_trial
-from logicbots.ir import MOTOR_COMMANDS, Netlist, Op
+from logicbots.ir import MOTOR_COMMANDS, Netlist
 from logicbots.lang import load_netlist
 from logicbots.sim import Interpreter, evaluate
 
@@ -121,7 +121,7 @@ def stepper(n: Netlist):
     it = Interpreter(n)
 
     def step(side: int = 0, **bits: int) -> tuple[str, str]:
-        outs = it.step(input_bits(n, bits), rand_bits(n, side))
+        it.step(input_bits(n, bits), rand_bits(n, side))
         return wheels(n, it.values)
 
     return it, step
