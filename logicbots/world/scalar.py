@@ -289,14 +289,22 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                             continue
                     tb, qx, qy = INF, px + wx, py + wy
                     # The two edge rays: the axis turned by -half and by +half.
+                    # The nearest point in the cone lies on an edge whose line
+                    # has the box's overall nearest point w strictly outside
+                    # (from the minimum on the edge, moving toward w lowers the
+                    # distance along K, so it must leave the cone there), so an
+                    # edge with w clearly inside its line is never nearer.
+                    inside = -BOUND_SLACK * (1.0 + dist)
                     ex, ey = a_x * c_e + a_y * s_h, a_y * c_e - a_x * s_h
-                    te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
-                    if te < tb:
-                        tb, qx, qy = te, px + te * ex, py + te * ey
+                    if wx * ey - wy * ex >= inside:
+                        te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
+                        if te < tb:
+                            tb, qx, qy = te, px + te * ex, py + te * ey
                     ex, ey = a_x * c_e - a_y * s_h, a_y * c_e + a_x * s_h
-                    te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
-                    if te < tb:
-                        tb, qx, qy = te, px + te * ex, py + te * ey
+                    if wy * ex - wx * ey >= inside:
+                        te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
+                        if te < tb:
+                            tb, qx, qy = te, px + te * ex, py + te * ey
                 seen = None
                 for r in rows:
                     if dist - RADIUS > rng[r]:
