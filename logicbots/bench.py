@@ -68,6 +68,21 @@ def rate(fn: Callable[[], object], work: float, min_time: float, repeats: int = 
     return best
 
 
+def ticks_per_second(tick: Callable[[], object], min_time: float, max_ticks: int) -> float:
+    """Calls of ``tick`` per second over at least ``min_time`` s or ``max_ticks`` calls.
+
+    One untimed call first: the first tick digests sensor plans and allocates.
+    """
+    tick()
+    ticks, t0 = 0, time.perf_counter()
+    while ticks < max_ticks:
+        tick()
+        ticks += 1
+        if time.perf_counter() - t0 >= min_time:
+            break
+    return ticks / (time.perf_counter() - t0)
+
+
 def random_netlist(
     rng: np.random.Generator,
     n_inputs: int = 12,

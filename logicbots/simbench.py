@@ -12,24 +12,16 @@ up to about one robot per 16 square diameters) so 10,000 robots fit.
 
 from __future__ import annotations
 
-import math
-import time
-from dataclasses import replace
-
 import numpy as np
 
-from .bench import REFERENCE_NETLIST, progress
+from .bench import REFERENCE_NETLIST, progress, ticks_per_second
 from .lang import load_netlist
 from .run import Simulation
-from .world import default_scenario
-
-ROBOTS = (5, 100, 1_000, 10_000)
+from .world.bench import ROBOTS, bench_scenario
 
 
 def _simulation(n: int, sensing: str, evaluator: str, seed: int = 1) -> Simulation:
-    base = default_scenario()
-    size = max(base.arena.size, math.sqrt(16.0 * n))
-    scenario = replace(base, arena=replace(base.arena, size=size)).with_robots(n)
+    scenario = bench_scenario(n)
     netlist = load_netlist(REFERENCE_NETLIST)
     return Simulation(
         scenario,
@@ -40,27 +32,16 @@ def _simulation(n: int, sensing: str, evaluator: str, seed: int = 1) -> Simulati
     )
 
 
-def _ticks_per_second(sim: Simulation, min_time: float, max_ticks: int) -> float:
-    sim.tick()  # warm-up: first-tick allocations are not the steady state
-    ticks, t0 = 0, time.perf_counter()
-    while ticks < max_ticks:
-        sim.tick()
-        ticks += 1
-        if time.perf_counter() - t0 >= min_time:
-            break
-    return ticks / (time.perf_counter() - t0)
-
-
 def simulation_bench(quick: bool) -> dict:
     """Robot-ticks per second at 5…10,000 robots, fast path against the naive one."""
     min_time = 0.3 if quick else 2.0
     rows = []
     for n in ROBOTS:
         progress(f"simulation: {n} robots (fast)")
-        fast = _ticks_per_second(_simulation(n, "fast", "compiled"), min_time, 100_000)
+        fast = ticks_per_second(_simulation(n, "fast", "compiled").tick, min_time, 100_000)
         progress(f"simulation: {n} robots (naive)")
         naive_ticks = 3 if n >= 10_000 else (10 if n >= 1000 else 1000)
-        naive = _ticks_per_second(_simulation(n, "reference", "interpreter"), min_time, naive_ticks)
+        naive = ticks_per_second(_simulation(n, "reference", "interpreter").tick, min_time, naive_ticks)
         rows.append(
             {
                 "robots": n,

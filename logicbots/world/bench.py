@@ -12,12 +12,11 @@ one robot per 16 square diameters, as in the simulation section.
 from __future__ import annotations
 
 import math
-import sys
-import time
 from dataclasses import replace
 
 import numpy as np
 
+from ..bench import progress, ticks_per_second
 from ..ir import SensorSpec
 from .scenario import Scenario, default_scenario
 from .world import World
@@ -51,27 +50,18 @@ def _tick(world: World) -> None:
     world.step()
 
 
-def ticks_per_second(world: World, min_time: float, max_ticks: int) -> float:
-    _tick(world)  # warm-up: the sensor plan is digested on the first call
-    ticks, t0 = 0, time.perf_counter()
-    while ticks < max_ticks:
-        _tick(world)
-        ticks += 1
-        if time.perf_counter() - t0 >= min_time:
-            break
-    return ticks / (time.perf_counter() - t0)
-
-
 def world_bench(quick: bool) -> dict:
     """World-only robot-ticks per second at 5…10,000 robots, fast and naive."""
     min_time = 0.3 if quick else 2.0
     rows = []
     for n in ROBOTS:
-        print(f"bench: world: {n} robots", file=sys.stderr, flush=True)
+        progress(f"world: {n} robots")
         scenario = bench_scenario(n)
-        fast = ticks_per_second(World(scenario, np.random.default_rng(1)), min_time, 1_000_000)
+        fast_world = World(scenario, np.random.default_rng(1))
+        fast = ticks_per_second(lambda: _tick(fast_world), min_time, 1_000_000)
         naive_ticks = 2 if n >= 10_000 else (8 if n >= 1000 else 1000)
-        naive = ticks_per_second(World(scenario, np.random.default_rng(1), sensing="reference"), min_time, naive_ticks)
+        naive_world = World(scenario, np.random.default_rng(1), sensing="reference")
+        naive = ticks_per_second(lambda: _tick(naive_world), min_time, naive_ticks)
         rows.append(
             {
                 "robots": n,
