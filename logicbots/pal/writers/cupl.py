@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..fit import Fit
-from .names import also_on_pin, chip_names, pin_names, product_text
+from .names import chip_names, pin_names, pin_uses, product_text
 
 #: CUPL device mnemonics (CUPL picks the GAL16V8 mode from the equations).
 CUPL_DEVICE = {"GAL16V8": "G16V8", "GAL22V10": "G22V10", "PAL16L8": "P16L8"}
@@ -32,13 +32,8 @@ def write_cupl(fit: Fit) -> str:
         lines.append(f"PIN {fit.device.clock_pin} = CLK ; /* clock: one tick per pulse */")
         if fit.mode == "registered":
             lines.append(f"PIN {fit.device.oe_pin} = !OE ; /* output enable, tie low */")
-    extra = also_on_pin(fit)
-    done: set[int] = set()
-    for use in fit.pins:
-        if use.pin in done:
-            continue
-        done.add(use.pin)
-        also = "".join(f", output {n}" for n in extra.get(use.pin, ()))
+    for use, others in pin_uses(fit):
+        also = "".join(f", output {n}" for n in others)
         lines.append(f"PIN {use.pin} = {names[use.signal]} ; /* {use.signal}{also} */")
     lines.append("")
     for cell in fit.cells:

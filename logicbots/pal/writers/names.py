@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 
-from ..fit import Fit
+from ..fit import Fit, PinUse
 
 #: Names GALasm reserves in a pin list or equation.
 RESERVED = {"NC", "GND", "VCC", "AR", "SP", "DESCRIPTION"}
@@ -56,12 +56,17 @@ def pin_names(fit: Fit) -> dict[int, str]:
     return out
 
 
-def also_on_pin(fit: Fit) -> dict[int, list[str]]:
-    """Pin → netlist signals after the first on that pin (outputs that are registers)."""
-    seen: dict[int, list[str]] = {}
+def pin_uses(fit: Fit) -> list[tuple[PinUse, list[str]]]:
+    """Each used pin once, in fit order: its first use (the register, when an
+    output rides on its pin) and the netlist signals after it on that pin."""
+    first: dict[int, PinUse] = {}
+    others: dict[int, list[str]] = {}
     for use in fit.pins:
-        seen.setdefault(use.pin, []).append(use.signal)
-    return {p: names[1:] for p, names in seen.items() if len(names) > 1}
+        if use.pin in first:
+            others[use.pin].append(use.signal)
+        else:
+            first[use.pin], others[use.pin] = use, []
+    return [(use, others[pin]) for pin, use in first.items()]
 
 
 def product_text(product, names: dict[int, str], and_op: str, not_op: str, true: str) -> str:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..fit import Fit
-from .names import also_on_pin, chip_names, pin_names, product_text
+from .names import chip_names, pin_names, pin_uses, product_text
 
 
 def write_palasm(fit: Fit) -> str:
@@ -31,15 +31,10 @@ def write_palasm(fit: Fit) -> str:
         if fit.mode == "registered":
             lines.append(f"PIN {dev.oe_pin} OE")
     roles = {c.signal: c for c in fit.cells if c.role in ("comb", "reg")}
-    extra = also_on_pin(fit)
-    done: set[int] = set()
-    for use in fit.pins:
-        if use.pin in done:
-            continue
-        done.add(use.pin)
+    for use, others in pin_uses(fit):
         cell = roles.get(use.signal)
         kind = "REGISTERED" if cell is not None and cell.role == "reg" else "COMBINATORIAL"
-        also = "".join(f", output {n}" for n in extra.get(use.pin, ()))
+        also = "".join(f", output {n}" for n in others)
         lines.append(f"PIN {use.pin} {names[use.signal]} {kind} ; {use.signal}{also}")
     lines += ["", "EQUATIONS", ""]
     for cell in fit.cells:

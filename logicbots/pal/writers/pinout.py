@@ -13,7 +13,7 @@ import numpy as np
 from ...ir import MOTOR_COMMANDS
 from ..chipsim import Chip
 from ..fit import Fit, PinUse
-from .names import also_on_pin, chip_names, pin_names
+from .names import chip_names, pin_names, pin_uses
 
 
 def write_pinout(fit: Fit, fuses: np.ndarray, jed_name: str) -> str:
@@ -22,9 +22,11 @@ def write_pinout(fit: Fit, fuses: np.ndarray, jed_name: str) -> str:
     names = chip_names(fit)
     pins = pin_names(fit)
     uses: dict[int, PinUse] = {}
-    for u in fit.pins:
-        uses.setdefault(u.pin, u)  # the register, when an output rides on its pin
-    extra = also_on_pin(fit)
+    extra: dict[int, list[str]] = {}
+    for u, others in pin_uses(fit):
+        uses[u.pin] = u  # the register, when an output rides on its pin
+        if others:
+            extra[u.pin] = others
     out_notes = dict(d.output_notes)
     chip = Chip(dev, fuses)
     mode = f", {fit.mode} mode" if fit.mode else ""
