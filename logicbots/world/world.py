@@ -49,6 +49,7 @@ PLACEMENT_GAP = 0.1
 _STATE = pb.BodyFields.POSITION | pb.BodyFields.ANGLE | pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 _VEL = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 _ARB_INT = pb.ArbiterFields.BODY_A_ID | pb.ArbiterFields.BODY_B_ID | pb.ArbiterFields.CONTACT_COUNT
+_ARB = _ARB_INT | pb.ArbiterFields.NORMAL  # (an enum flag OR costs ~0.5 us: not per tick)
 
 
 @dataclass(frozen=True)
@@ -303,11 +304,12 @@ class World:
         """Touching pairs after the step: for bump switches and the collision count."""
         buf = self._arb_buf
         buf.clear()
-        pb.get_space_arbiters(self.space, _ARB_INT | pb.ArbiterFields.NORMAL, buf)
-        ints = np.frombuffer(buf.int_buf(), dtype=np.uintp).reshape(-1, 3)
-        if len(ints) <= self.FEW_CONTACTS:
-            self._few_contacts(ints.tolist(), buf.float_buf())
+        pb.get_space_arbiters(self.space, _ARB, buf)
+        flat = memoryview(buf.int_buf()).cast("P")  # (body a id, body b id, contact count) per arbiter
+        if len(flat) <= 3 * self.FEW_CONTACTS:
+            self._few_contacts(flat.tolist(), buf.float_buf())
             return
+        ints = np.frombuffer(buf.int_buf(), dtype=np.uintp).reshape(-1, 3)
         touching = ints[:, 2] > 0
         if not touching.any():
             self.contacts = ContactSet.empty()
@@ -335,8 +337,11 @@ class World:
         self._pairs_prev = keys
         self._pairs_prev_keys = None
 
-    def _few_contacts(self, rows: list, normal_bytes: object) -> None:
-        """``_read_contacts`` in plain Python: a few dozen arbiters cost less this way (normals: the raw float buffer).
+    def _few_contacts(self, flat: list, normal_bytes: object) -> None:
+        """``_read_contacts`` in plain Python: a few dozen arbiters cost less this way.
+
+        ``flat`` holds (body a id, body b id, contact count) per arbiter;
+        ``normal_bytes`` is the raw buffer of their normals (x, y).
 
         The touching pairs are also kept as a Python set, so the next tick's
         count of new collisions is a set difference, with no array round trip.
@@ -346,7 +351,8 @@ class World:
         code = self._code_dict
         robot, nx, ny, keys = [], [], [], set()
         flat_normals = None
-        for r, (ia, ib, count) in enumerate(rows):
+        triples = iter(flat)
+        for r, (ia, ib, count) in enumerate(zip(triples, triples, triples)):
             if not count:
                 continue
             a, b = code.get(ia, wall), code.get(ib, wall)
@@ -359,7 +365,7 @@ class World:
                 robot.append(a), nx.append(x), ny.append(y)
             if b < n:
                 robot.append(b), nx.append(-x), ny.append(-y)
-            keys.add(min(a, b) * (n + 2) + max(a, b))
+            keys.add(a * (n + 2) + b if a < b else b * (n + 2) + a)  # min * (n + 2) + max
         self.contacts = (
             ContactSet(np.array(robot, dtype=np.int64), np.array(nx), np.array(ny)) if robot else ContactSet.empty()
         )
