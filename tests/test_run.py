@@ -14,7 +14,7 @@ import pytest
 from logicbots.lang import load_netlist, parse_netlist
 from logicbots.run import Simulation, Thresholders
 from logicbots.simulate import TraceWriter, VcdRecorder, driving_behavior, prepare
-from logicbots.world import parse_scenario
+from logicbots.world import default_scenario, parse_scenario
 
 NETLISTS = Path(__file__).resolve().parent.parent / "netlists"
 AGF = NETLISTS / "avoid_goal_find.net"
@@ -90,9 +90,12 @@ def test_thresholders_read_the_world_through_the_loop():
 # ---------------------------------------------------------------- motor decode
 
 
+SPEEDS = default_scenario().speeds
+
+
 @pytest.mark.parametrize(
     ("word", "code", "speed"),
-    [("stop", 0, 0.0), ("slow", 1, 0.05), ("fast", 2, 0.1), ("reverse", 3, -0.05)],
+    [("stop", 0, 0.0), ("slow", 1, SPEEDS.slow), ("fast", 2, SPEEDS.fast), ("reverse", 3, SPEEDS.reverse)],
 )
 def test_motor_code_table_gives_the_scenarios_wheel_speeds(word, code, speed):
     sim = lone_robot(forced(word, word))
@@ -109,26 +112,26 @@ def test_motor_code_table_gives_the_scenarios_wheel_speeds(word, code, speed):
     assert sim.world.forward_speed()[0] == pytest.approx(speed, abs=1e-3)
 
 
-def test_fast_on_both_wheels_moves_forward_a_tenth_per_tick():
+def test_fast_on_both_wheels_moves_forward_the_fast_speed_per_tick():
     sim = lone_robot(forced("fast", "fast"), pose="[8, 8, 90]")
     for _ in range(30):
         sim.tick()
     y0 = sim.world.positions[0, 1]
     sim.tick()
-    assert sim.world.positions[0, 1] - y0 == pytest.approx(0.1, abs=1e-3)
+    assert sim.world.positions[0, 1] - y0 == pytest.approx(SPEEDS.fast, abs=1e-3)
     assert sim.world.headings[0] == pytest.approx(math.pi / 2, abs=1e-6)
 
 
 @pytest.mark.parametrize(("left", "right", "sign"), [("fast", "stop", -1), ("stop", "fast", +1)])
 def test_one_wheel_turns_away_from_it(left, right, sign):
-    """Left wheel only turns right (clockwise), right only turns left, at 0.1/axle rad a tick."""
+    """Left wheel only turns right (clockwise), right only turns left, at fast/axle rad a tick."""
     sim = lone_robot(forced(left, right))
     for _ in range(30):
         sim.tick()
     h0 = sim.world.headings[0]
     sim.tick()
     turn = sim.world.headings[0] - h0
-    assert turn == pytest.approx(sign * 0.1 / sim.scenario.robot.axle, rel=0.05)
+    assert turn == pytest.approx(sign * SPEEDS.fast / sim.scenario.robot.axle, rel=0.05)
 
 
 def test_a_netlist_without_motors_stands_still():

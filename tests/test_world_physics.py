@@ -27,18 +27,29 @@ def run(world: World, left: float, right: float, ticks: int) -> World:
 
 # The box (5 d square) sits at (20, 20): its lower face is the line y = 17.5.
 BELOW = 16.9
+# The default world's wheel speeds (d/tick) and track: the physics claims hold at these.
+SPEEDS = default_scenario().speeds
+FAST, SLOW, REVERSE = SPEEDS.fast, SPEEDS.slow, SPEEDS.reverse
+AXLE = default_scenario().robot.axle
 
 
 def test_one_robot_cannot_move_the_box():
     for x in (20.0, 17.8, 22.2):  # middle of the face and near each corner
-        w = run(posed((x, BELOW, 90)), 0.1, 0.1, 300)
+        w = run(posed((x, BELOW, 90)), FAST, FAST, 50)
+        after_impact = (w.box_displacement, w.box_angle, w.positions[0, 1])
+        run(w, FAST, FAST, 250)
+        # The hit at 2 d/s carries a little more impulse than one tick of the
+        # box's friction (momentum 2 + drive 2 > 3), so it nudges the box
+        # under 0.01 d; the sustained push after it moves nothing.
         assert w.box_displacement < 0.01, (x, w.box_displacement)
         assert abs(w.box_angle) < 0.01, (x, w.box_angle)
-        assert w.positions[0, 1] < 17.01  # the robot is stuck against the face
+        assert (w.box_displacement, w.box_angle) == pytest.approx(after_impact[:2], abs=1e-12)
+        assert w.positions[0, 1] == pytest.approx(after_impact[2], abs=1e-9)  # stuck against the face
+        assert w.positions[0, 1] < 17.03
 
 
 def test_two_robots_on_one_side_can():
-    w = run(posed((19.4, BELOW, 90), (20.6, BELOW, 90)), 0.1, 0.1, 100)
+    w = run(posed((19.4, BELOW, 90), (20.6, BELOW, 90)), FAST, FAST, 100)
     # 40 of force against 30 of friction: the box is moving at near the robots' speed.
     assert w.box_displacement > 4.0, w.box_displacement
     assert w.box_position[1] > 20 + 4.0
@@ -46,33 +57,34 @@ def test_two_robots_on_one_side_can():
 
 
 def test_two_robots_pushing_opposite_sides_cancel():
-    w = run(posed((20, BELOW, 90), (20, 40 - BELOW, -90)), 0.1, 0.1, 200)
+    w = run(posed((20, BELOW, 90), (20, 40 - BELOW, -90)), FAST, FAST, 200)
     assert w.box_displacement < 0.01, w.box_displacement
 
 
 def test_fast_speed_and_turn_rate():
+    assert (FAST, SLOW, REVERSE, AXLE) == (0.2, 0.1, -0.1, 1.0)
     w = posed((10, 10, 0), (30, 30, 0))
-    w.drive(np.array([0.1, 0.05]), np.array([0.1, 0.05]))
+    w.drive(np.array([FAST, SLOW]), np.array([FAST, SLOW]))
     w.step()  # the first tick accelerates (one step of velocity lag)
     x0 = w.positions[:, 0].copy()
-    run(w, 0.1, 0.1, 0)
-    w.drive(np.array([0.1, 0.05]), np.array([0.1, 0.05]))
+    run(w, FAST, FAST, 0)
+    w.drive(np.array([FAST, SLOW]), np.array([FAST, SLOW]))
     w.step()
-    assert w.forward_speed() == pytest.approx([0.1, 0.05], abs=1e-9)
-    assert w.positions[:, 0] - x0 == pytest.approx([0.1, 0.05], abs=1e-9)
-    # Turn right: left wheel fast, right wheel stopped -> clockwise 0.1/axle rad per tick.
-    run(w, 0.1, 0.0, 3)
+    assert w.forward_speed() == pytest.approx([FAST, SLOW], abs=1e-9)
+    assert w.positions[:, 0] - x0 == pytest.approx([FAST, SLOW], abs=1e-9)
+    # Turn right: left wheel fast, right wheel stopped -> clockwise FAST/axle rad per tick.
+    run(w, FAST, 0.0, 3)
     h0 = w.headings.copy()
-    run(w, 0.1, 0.0, 1)
+    run(w, FAST, 0.0, 1)
     turn = np.degrees(w.headings - h0)
-    assert turn == pytest.approx(-math.degrees(0.1 / 0.5), abs=1e-6)  # -11.46 deg per tick
-    # Speed 0.05 d/tick, aimed half a tick's turn ahead of the heading.
-    assert np.hypot(*w.velocities.T) * w.dt == pytest.approx(0.05, abs=1e-9)
+    assert turn == pytest.approx(-math.degrees(0.2 / 1.0), abs=1e-6)  # -11.46 deg per tick
+    # Speed FAST/2 d/tick, aimed half a tick's turn ahead of the heading.
+    assert np.hypot(*w.velocities.T) * w.dt == pytest.approx(FAST / 2, abs=1e-9)
 
 
 def test_reverse():
-    w = run(posed((10, 10, 0)), -0.05, -0.05, 20)
-    assert w.forward_speed()[0] == pytest.approx(-0.05, abs=1e-9)
+    w = run(posed((10, 10, 0)), REVERSE, REVERSE, 20)
+    assert w.forward_speed()[0] == pytest.approx(REVERSE, abs=1e-9)
 
 
 def test_walls_keep_robots_in_and_count_collisions():
@@ -93,9 +105,10 @@ def test_robot_robot_collision_counted_once():
 def test_box_pushed_off_the_edge_finishes():
     w = posed((19.4, BELOW, 90), (20.6, BELOW, 90))
     while not w.finished and w.tick < 1000:
-        run(w, 0.1, 0.1, 1)
+        run(w, FAST, FAST, 1)
     assert w.finished and w.box_position[1] > 40
-    assert 200 < w.tick < 400, w.tick
+    # 20 d to the edge: no faster than the robots drive, at most twice as slow (the box accelerates)
+    assert 20 / FAST < w.tick < 2 * 20 / FAST, w.tick
     assert len(w.box_path) == w.tick + 1
     assert w.box_path[0] == (20.0, 20.0)
     assert w.box_displacement == pytest.approx(math.dist(w.box_path[0], w.box_path[-1]))
@@ -103,14 +116,14 @@ def test_box_pushed_off_the_edge_finishes():
 
 def test_walled_box_stops_at_the_wall():
     w = posed((19.4, BELOW, 90), (20.6, BELOW, 90), extra="arena: {edges: walls}\nstop: {box_displacement: 30}\n")
-    run(w, 0.1, 0.1, 400)
+    run(w, FAST, FAST, 400)
     assert w.box_position[1] <= 40 - 2.5 + 0.05
     assert not w.finished
 
 
 def test_displacement_stop():
     w = posed((19.4, BELOW, 90), (20.6, BELOW, 90), extra="stop: {box_off_edge: false, box_displacement: 2}\n")
-    run(w, 0.1, 0.1, 60)
+    run(w, FAST, FAST, 60)
     assert w.finished and 2 <= w.box_displacement < 19
 
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -21,10 +23,21 @@ def test_default_is_the_papers_world():
     assert s.arena.size == 40 and s.arena.edges == "open"
     assert s.box.size == 5 and s.box_start == (20.0, 20.0)
     assert s.n_robots == 5
-    assert s.speeds.table() == (0.0, 0.05, 0.1, -0.05)
+    # Speeds are unstated in the paper; these are measured to fit its task (docs/results/).
+    assert s.speeds.table() == (0.0, 0.1, 0.2, -0.1)
+    # One wheel at fast turns 0.2 rad (11.5 deg) a tick, the paper's ~12 deg per step.
+    assert s.robot.axle == 1.0 and s.speeds.fast / s.robot.axle == pytest.approx(math.radians(11.46), abs=1e-3)
     assert s.steps == 1000 and s.stop.box_off_edge
     # One robot's force cannot beat the box's friction; two can.
     assert s.robot.motor_force < s.box.friction < 2 * s.robot.motor_force
+
+
+def test_paper_notes_speeds_scenario_is_the_old_default_at_the_same_turn_rate():
+    s = load_scenario(Path(__file__).resolve().parent.parent / "scenarios" / "paper_notes_speeds.yaml")
+    d = default_scenario()
+    assert s.speeds.table() == (0.0, 0.05, 0.1, -0.05) and s.robot.axle == 0.5
+    assert s.speeds.fast / s.robot.axle == d.speeds.fast / d.robot.axle
+    assert (s.arena, s.box, s.robots, s.steps) == (d.arena, d.box, d.robots, d.steps)
 
 
 def test_empty_file_is_the_default(tmp_path):

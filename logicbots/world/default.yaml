@@ -19,14 +19,14 @@ ambient:
 robot:
   mass: 1
   motor_force: 20     # drive/friction force cap of the wheels
-  axle: 0.5           # wheel track: one wheel at fast turns 0.1/0.5 rad = 11.5 deg per tick
+  axle: 1.0           # wheel track: one wheel at fast turns 0.2/1.0 rad = 11.5 deg per tick
   friction: 0.5       # surface friction against robots, box and walls
 robots:
   - count: 5          # random non-overlapping placement and headings from the seed
-speeds:               # wheel speed per motor command, diameters per tick
-  fast: 0.1
-  slow: 0.05
-  reverse: -0.05
+speeds:               # wheel speed per motor command, diameters per tick (the paper
+  fast: 0.2           # states none; scenarios/paper_notes_speeds.yaml has NOTES.md's
+  slow: 0.1           # suggested 0.1 / 0.05 / -0.05 with axle 0.5)
+  reverse: -0.1
 noise: 0.0            # Gaussian sigma added to every sensor reading
 physics:
   dt: 0.1             # simulated seconds per tick

@@ -61,19 +61,25 @@ class RobotBody:
     mass: float = 1.0
     #: cap on the drive force (translational top-down friction of the wheels)
     motor_force: float = 20.0
-    #: wheel track (distance between the wheels), diameters; sets the turn rate
-    axle: float = 0.5
+    #: wheel track (distance between the wheels), diameters; sets the turn rate:
+    #: one wheel at fast turns 0.2 / 1.0 rad = 11.5 deg a tick (the paper's ~12 deg/step)
+    axle: float = 1.0
     #: surface friction between a robot and what it touches
     friction: float = 0.5
 
 
 @dataclass(frozen=True)
 class Speeds:
-    """Wheel speeds (diameters per tick) the motor command table decodes to."""
+    """Wheel speeds (diameters per tick) the motor command table decodes to.
 
-    fast: float = 0.1
-    slow: float = 0.05
-    reverse: float = -0.05
+    The paper states no speeds.  0.2 d/tick is measured to fit its task: in the
+    40 d arena 5 subsumption robots finish as in its Table 2; at NOTES.md's
+    suggested 0.1 a third of them run out of time (``scenarios/paper_notes_speeds.yaml``).
+    """
+
+    fast: float = 0.2
+    slow: float = 0.1
+    reverse: float = -0.1
 
     def table(self) -> tuple[float, float, float, float]:
         """Speed per motor code 0..3 (``ir.MOTOR_COMMANDS``: stop, slow, fast, reverse)."""
