@@ -159,6 +159,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
     xs = truth.positions[:, 0].tolist()
     ys = truth.positions[:, 1].tolist()
     hs = truth.headings.tolist()
+    points = list(zip(xs, ys))
     n_all = len(xs)
     kinds, off, ch, ce, sh, rng = d.kinds, d.off, d.ch, d.ce, d.sh, d.rng
     robot_sensors, nearest_rows, reach2 = d.robot_sensors, d.nearest_rows, d.reach2
@@ -201,13 +202,12 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
         ax = [math.cos(heading + o) for o in off]
         ay = [math.sin(heading + o) for o in off]
         t = [INF] * n_s
+        # Every other robot's centre from this one, and its squared distance.
+        rel = [(x - px, y - py, (x - px) * (x - px) + (y - py) * (y - py)) for x, y in points]
+        del rel[i]
 
         if see_robots:
-            for j in range(n_all):
-                if j == i:
-                    continue
-                dx, dy = xs[j] - px, ys[j] - py
-                d2 = dx * dx + dy * dy
+            for dx, dy, d2 in rel:
                 if d2 > reach2:
                     continue
                 dist = math.hypot(dx, dy)
@@ -347,11 +347,13 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
             # One sight line per cone: rows sharing it share its shade.
             sx, sy = qx - px, qy - py
             length2 = max(sx * sx + sy * sy, 1e-300)
+            # A robot farther than the sight line's length + a radius cannot touch it.
+            near = (math.sqrt(length2) + RADIUS) * (1.0 + BOUND_SLACK) + BOUND_SLACK
+            near2 = near * near
             shaded = False
-            for j in range(n_all):
-                if j == i:
+            for cx, cy, c2 in rel:
+                if c2 > near2:
                     continue
-                cx, cy = xs[j] - px, ys[j] - py
                 s = (cx * sx + cy * sy) / length2
                 s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
                 mx, my = cx - s * sx, cy - s * sy
