@@ -50,9 +50,10 @@ def test_one_robot_cannot_move_the_box():
 
 def test_two_robots_on_one_side_can():
     w = run(posed((19.4, BELOW, 90), (20.6, BELOW, 90)), FAST, FAST, 100)
-    # 40 of force against 30 of friction: the box is moving at near the robots' speed.
-    assert w.box_displacement > 4.0, w.box_displacement
-    assert w.box_position[1] > 20 + 4.0
+    # 40 of force against 30 of friction: the box is moving at near the robots' speed
+    # (it travels more than 40% of the robots' free 100 ticks: 16.1 d at 0.2 d/tick).
+    assert w.box_displacement > 0.4 * 100 * FAST, w.box_displacement
+    assert w.box_position[1] > 20 + 0.4 * 100 * FAST
     assert abs(w.box_angle) < 0.01
 
 
