@@ -12,10 +12,13 @@ on random scenes.
 
 Speed without changing a bit: everything that depends only on the sensor
 list is digested once per :class:`~logicbots.world.sensing.Plan`
-(:class:`_Digest`); the early-outs only skip work whose result would be
-thrown away (a box that misses a cone, a wall out of reach, a switch with no
-contact), and every reading that is computed goes through the same float
-operations as before.
+(:class:`_Digest`), and sensors sharing a cone share its box geometry and
+ambient sample.  The early-outs only skip work whose result would be thrown
+away — a box whose bounding circle misses a cone, the edge ray on the far
+side of the box's nearest point, a box farther than what an obstacle sensor
+already sees, a wall face or a shading robot out of reach — each with
+:data:`BOUND_SLACK` to spare, so every reading that is computed goes through
+the same float operations as the plain loop.
 """
 
 from __future__ import annotations
@@ -31,8 +34,8 @@ SCALAR_BELOW = 16
 
 INF = math.inf
 R2 = RADIUS * RADIUS
-#: Slack on the box's bounding circle in the cone-miss test: the skip must
-#: never drop an edge-ray hit that the slab arithmetic (rounding ~1e-15) finds.
+#: Relative slack on every geometric skip: a skip must never drop a result
+#: that the unskipped arithmetic (rounding ~1e-15) would have found.
 BOUND_SLACK = 1e-9
 #: Lattices up to this many points are read through nested Python lists
 #: (quicker than ``ndarray.item``); larger ones are not copied.
