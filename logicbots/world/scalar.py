@@ -159,8 +159,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
     n_s = len(plan.specs)
     if len(idx) == 0 or n_s == 0:
         return np.zeros((n_s, len(idx)))
-    xs = truth.positions[:, 0].tolist()
-    ys = truth.positions[:, 1].tolist()
+    xs, ys = truth.positions.T.tolist()
     hs = truth.headings.tolist()
     points = list(zip(xs, ys))
     n_all = len(xs)
@@ -193,8 +192,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
         for r, nx, ny in zip(c.robot.tolist(), c.nx.tolist(), c.ny.tolist()):
             contacts[r].append((nx, ny))
     if needs_forward:
-        vxs = truth.velocities[:, 0].tolist()
-        vys = truth.velocities[:, 1].tolist()
+        vxs, vys = truth.velocities.T.tolist()
         cmd = truth.command.tolist()
         dt = truth.dt
 
