@@ -64,6 +64,10 @@ def abc(command: str) -> str:
 
 def equivalent(a: Path, b: Path, sequential: bool) -> bool:
     out = abc(f"{'dsec' if sequential else 'cec'} {a} {b}")
+    if sequential and "Aig_ManRegNum(p) > 0" in out:
+        # dsec's retiming swept every register (none reaches an output) and then
+        # asserted on the empty latch set: the same proof without retiming.
+        out = abc(f"dsec -r -m {a} {b}")
     if "NOT EQUIVALENT" in out:
         return False
     assert "Networks are equivalent" in out, out
