@@ -56,14 +56,14 @@ Scenario file reference (YAML; every key optional; lengths in robot diameters)
     robot:
       mass: 1
       motor_force: 20     # cap on the wheels' drive/friction force (mass·d/s²)
-      axle: 0.5           # wheel track; one wheel at fast turns 0.1/axle rad per tick
+      axle: 1.0           # wheel track; one wheel at fast turns fast/axle rad per tick
       friction: 0.5       # surface friction robot-robot, robot-box, robot-wall
     robots: 5             # a count, or groups running different netlists:
     # robots:
     #   - {netlist: a.net, count: 3}          # path relative to this file
     #   - {netlist: b.net, poses: [[5, 5, 90], [35, 5, 90]]}   # x, y, heading deg
     #   - {count: 2}                          # no netlist: the one on the command line
-    speeds: {fast: 0.1, slow: 0.05, reverse: -0.05}   # diameters per tick
+    speeds: {fast: 0.2, slow: 0.1, reverse: -0.1}   # diameters per tick
     sensors:              # overrides for a netlist's sensors, by sensor name
       ir_left: {range: 1.5, fov: 30, direction: 20, noise: 0.02}
     noise: 0.0            # Gaussian sigma added to every reading (unless overridden)
