@@ -78,6 +78,42 @@ def test_verify_with_pins_when_the_file_has_no_notes(tmp_path, capsys):
     path.write_bytes(write_jedec(GAL16V8, jed.fuses, "no notes", []))
     capsys.readouterr()
     assert main(["verify-jedec", str(path), NETLIST]) == 1
-    assert "has no pin in the JEDEC notes" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"{path}:1:1: error: output 'left.1' has no pin in the JEDEC notes; give every pin with --pins" in err
     pins = "ir_l=2,ir_r=3,lit_l=4,lit_r=5,amb_l=6,amb_r=7,pushed=8,near_l=1,near_r=11,left.0=19,left.1=18,right.0=17,right.1=16"
     assert main(["verify-jedec", str(path), NETLIST, "--pins", pins, "--device", "GAL16V8"]) == 0
+
+
+def _exported_jed(tmp_path) -> Path:
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--format", "jedec"]) == 0
+    return tmp_path / "avoid_goal_find.jed"
+
+
+def test_verify_a_file_for_another_device_names_the_file_and_both_counts(tmp_path, capsys):
+    path = _exported_jed(tmp_path)
+    capsys.readouterr()
+    assert main(["verify-jedec", str(path), NETLIST, "--device", "GAL22V10"]) == 1
+    assert f"{path}:1:1: error: the file has QF2194; a GAL22V10 has 5892 fuses" in capsys.readouterr().err
+
+
+def test_verify_unreadable_or_empty_files_are_clean_errors(tmp_path, capsys):
+    empty = tmp_path / "empty.jed"
+    empty.write_bytes(b"")
+    for path, message in [(empty, "no STX (0x02) byte"), (tmp_path, "Is a directory"),
+                          (tmp_path / "missing.jed", "No such file or directory")]:
+        assert main(["verify-jedec", str(path), NETLIST]) == 1
+        assert capsys.readouterr().err == f"{path}:1:1: error: {message}" + (
+            ": not a JEDEC transmission\n" if path is empty else "\n")
+
+
+def test_export_into_a_file_is_a_clean_error(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["export-pal", NETLIST, "-o", str(blocker)]) == 1
+    assert capsys.readouterr().err == f"error: cannot write to '{blocker}': File exists\n"
+
+
+def test_unknown_format_suggests_the_near_one(tmp_path, capsys):
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--format", "jed"]) == 1
+    assert capsys.readouterr().err == (
+        "error: unknown format 'jed' (did you mean 'jedec'?); choose from jedec, galasm, cupl, palasm\n")

@@ -120,6 +120,9 @@ def test_flipped_fuse_fails_the_fuse_checksum():
         (lambda d: _retransmit(d.replace(b"*QF2194\r\n", b"")), "no QF field"),
         (lambda d: d[:-6] + b"zz\r\n", "4 hex digits"),
         (lambda d: _retransmit(d.replace(b"*G0", b"*Hello")), "unknown JEDEC field"),
+        (lambda d: _retransmit(d.replace(b"*QP20", b"QP20")),
+         r"field 'QF2194' runs on into 'QP20' on the next line: a '\*' is missing before 'QP20'"),
+        (lambda d: _retransmit(d.replace(b"*L2193", b"L2193")), r"runs on into 'L2193'.*'\*' is missing"),
     ],
 )
 def test_malformed_files_raise_jedec_error(mutate, message):
@@ -132,3 +135,18 @@ def test_reader_accepts_lowercase_checksums_as_galasm_writes_them():
     c = data.split(b"*C")[1][:4]
     lower = _retransmit(data.replace(b"*C" + c, b"*C" + c.lower()))
     assert read_jedec(lower).fuse_checksum == int(c, 16)
+
+
+def test_missing_star_points_at_the_line_that_lost_it():
+    data = _retransmit(_good().replace(b"*QP20", b"QP20"))
+    with pytest.raises(JedecError) as err:
+        read_jedec(data, "bad.jed")
+    line = data[: data.index(b"QP20")].count(b"\n") + 1
+    assert (err.value.loc.file, err.value.loc.line, err.value.loc.col) == ("bad.jed", line, 1)
+
+
+def test_l_digits_may_wrap_over_lines():
+    data = _good()
+    i = data.index(b"*L0000 ") + 7 + 16
+    wrapped = _retransmit(data[:i] + b"\r\n" + data[i:])
+    assert np.array_equal(read_jedec(wrapped).fuses, read_jedec(data).fuses)

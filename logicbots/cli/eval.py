@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
+from contextlib import contextmanager
+from typing import IO, Iterator
 
 from ..errors import LogicbotsError
 
@@ -50,33 +51,36 @@ def _load(path: str):
     return load_netlist(path)
 
 
-def _write_out(path: str | None, text: str) -> None:
+@contextmanager
+def _output(path: str | None) -> Iterator[IO[str]]:
+    """stdout for None or ``-``, else the file opened for writing; OSError → a clean error.
+
+    A stream, not a string: a 24-source truth table is 16 million rows.
+    """
     if path is None or path == "-":
-        sys.stdout.write(text)
+        yield sys.stdout
         return
     try:
-        Path(path).write_text(text)
+        out = open(path, "w")
     except OSError as err:
         raise LogicbotsError(f"cannot write '{path}': {err.strerror}") from None
+    with out:
+        yield out
 
 
 def run_truth_table(args: argparse.Namespace) -> int:
     from ..sim.truthtable import truth_table, write_table
 
     table = truth_table(_load(args.netlist))
-    if args.output is None or args.output == "-":
-        write_table(table, sys.stdout, args.format)
-        return 0
-    try:
-        with open(args.output, "w") as out:
-            write_table(table, out, args.format)
-    except OSError as err:
-        raise LogicbotsError(f"cannot write '{args.output}': {err.strerror}") from None
+    with _output(args.output) as out:
+        write_table(table, out, args.format)
     return 0
 
 
 def run_export_blif(args: argparse.Namespace) -> int:
     from ..export.blif import write_blif
 
-    _write_out(args.output, write_blif(_load(args.netlist)))
+    text = write_blif(_load(args.netlist))
+    with _output(args.output) as out:
+        out.write(text)
     return 0

@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..errors import JedecError, SourceLoc
+from ..errors import JedecError, LogicbotsError, SourceLoc
 from ..pal.devices import DEVICES
 from ..pal.export import FORMATS, export_netlist
 from ..pal.fit import parse_pins
@@ -85,9 +85,12 @@ def run_export(args: argparse.Namespace) -> int:
     netlist = _load(path)
     formats = tuple(f.strip() for f in args.format.split(",") if f.strip())
     result = export_netlist(netlist, args.device, formats, parse_pins(args.pins), args.method)
-    out.mkdir(parents=True, exist_ok=True)
-    for name, data in result.files.items():
-        (out / name).write_bytes(data)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        for name, data in result.files.items():
+            (out / name).write_bytes(data)
+    except OSError as err:
+        raise LogicbotsError(f"cannot write to '{out}': {err.strerror}") from None
     fit = result.fit
     if args.json:
         print(json.dumps({

@@ -25,11 +25,7 @@ Cube = tuple[int, int]
 def var_bitsets(n: int) -> tuple[int, ...]:
     """``V[i]``: the bitset of minterms where variable ``i`` is 1."""
     m = np.arange(1 << n, dtype=np.int64)
-    out = []
-    for i in range(n):
-        bits = ((m >> i) & 1).astype(np.uint8)
-        out.append(int.from_bytes(np.packbits(bits, bitorder="little").tobytes(), "little"))
-    return tuple(out)
+    return tuple(from_table((m >> i) & 1) for i in range(n))
 
 
 def universe(n: int) -> int:
@@ -57,6 +53,7 @@ def cover_bits(cubes: list[Cube] | tuple[Cube, ...], n: int) -> int:
 
 
 def n_literals(cube: Cube) -> int:
+    """How many variables a product mentions (its AND-array links)."""
     return cube[0].bit_count()
 
 

@@ -53,6 +53,8 @@ from .devices import (
 
 @dataclass(frozen=True)
 class CellConfig:
+    """One output cell as its fuses configure it (decoded once per chip)."""
+
     pin: int
     kind: str  # "comb", "reg" or "input"
     rows: tuple[int, ...]  # product rows (enable row excluded)
@@ -113,6 +115,7 @@ class Chip:
 
     @property
     def registered_pins(self) -> tuple[int, ...]:
+        """Pins whose cell the fuses configure as a register."""
         return tuple(c.pin for c in self.cells if c.kind == "reg")
 
     def powerup(self, lanes: int) -> dict[int, np.ndarray]:
@@ -126,9 +129,11 @@ class Chip:
         return q if cell.xor else ~q
 
     def q_for_pin(self, pin: int, value: np.ndarray) -> np.ndarray:
-        """The register content that makes a registered pin read ``value``."""
-        cell = next(c for c in self.cells if c.pin == pin)
-        return ~value if (self.device is GAL16V8 or not cell.xor) else value.copy()
+        """The register content that makes a registered pin read ``value``.
+
+        The pin is Q or /Q, so :meth:`register_pin` is its own inverse.
+        """
+        return self.register_pin(next(c for c in self.cells if c.pin == pin), value)
 
     def evaluate(self, inputs: dict[int, np.ndarray], q: dict[int, np.ndarray]) -> Tick:
         """Pins and next register state for external pin values ``inputs`` and contents ``q``.

@@ -14,7 +14,7 @@ some pin; ``c + 1`` its complement.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 #: GAL16V8 modes, in the order GALasm considers them (see :mod:`.fit`).
 GAL16V8_MODES = ("simple", "complex", "registered")
@@ -22,6 +22,8 @@ GAL16V8_MODES = ("simple", "complex", "registered")
 
 @dataclass(frozen=True)
 class Cell:
+    """An output cell: the pin it drives and the AND-array rows it owns."""
+
     pin: int
     first_row: int
     rows: int  # rows owned, enable row included where there is one
@@ -29,6 +31,8 @@ class Cell:
 
 @dataclass(frozen=True)
 class Device:
+    """One chip's physical facts: package, fuse count, AND array, cells, special pins."""
+
     name: str
     n_pins: int
     n_fuses: int
@@ -50,6 +54,7 @@ class Device:
         return self.n_pins
 
     def cell(self, pin: int) -> Cell:
+        """The output cell driving ``pin`` (KeyError for a pin with none)."""
         for c in self.cells:
             if c.pin == pin:
                 return c
@@ -76,18 +81,9 @@ GAL16V8 = Device(
     oe_pin=11,
 )
 
-PAL16L8 = Device(
-    name="PAL16L8",
-    n_pins=20,
-    n_fuses=2048,
-    n_rows=64,
-    n_cols=32,
-    cells=_CELLS_16,
-    has_registers=False,
-    input_pins=(2, 3, 4, 5, 6, 7, 8, 9, 1, 11),
-    clock_pin=None,
-    oe_pin=None,
-)
+#: The PAL16L8 has the GAL16V8's package and AND array, but only the 2048
+#: array fuses (no architecture fuses), no registers, no clock or /OE pin.
+PAL16L8 = replace(GAL16V8, name="PAL16L8", n_fuses=2048, has_registers=False, clock_pin=None, oe_pin=None)
 
 # GAL22V10: OLMC n = pin - 14; GALasm's ToOLMC22V10 / OLMCSize22V10 tables.
 _FIRST_22 = {14: 122, 15: 111, 16: 98, 17: 83, 18: 66, 19: 49, 20: 34, 21: 21, 22: 10, 23: 1}

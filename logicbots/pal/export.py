@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import FitError
+from ..errors import FitError, did_you_mean
 from ..ir import Netlist
 from .collapse import collapse
 from .devices import DEVICES
@@ -27,6 +27,8 @@ DEFAULT_DEVICE = "GAL16V8"
 
 @dataclass(frozen=True)
 class Export:
+    """The fitted chip, its fuses and the rendered files (written by the caller)."""
+
     fit: Fit
     fuses: np.ndarray
     files: dict[str, bytes]  # file name → contents
@@ -43,7 +45,7 @@ def export_netlist(
     """Fit ``netlist`` on ``device`` (default: its ``pal`` line's, else GAL16V8) and render files."""
     for f in formats:
         if f not in FORMATS:
-            raise FitError(f"unknown format '{f}' (choose from {', '.join(FORMATS)})")
+            raise FitError(f"unknown format '{f}'{did_you_mean(f, FORMATS)}; choose from {', '.join(FORMATS)}")
     block = netlist.pins
     device = (device or (block.device if block else DEFAULT_DEVICE)).upper()
     _check_cells(netlist, device)
@@ -97,6 +99,7 @@ def _check_cells(netlist: Netlist, device: str) -> None:
 
 
 def jedec_header(fitted: Fit) -> str:
+    """The free text before the first ``*``: which design, which chip, which .pld it matches."""
     mode = f" ({fitted.mode} mode)" if fitted.mode else ""
     return (f"logicbots export-pal: {fitted.design.name} on {fitted.device.name}{mode}\n"
             f"Fuse map as GALasm 2.1 assembles {fitted.design.name}.pld")

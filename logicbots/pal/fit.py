@@ -59,6 +59,8 @@ class CellFit:
 
 @dataclass(frozen=True)
 class PinUse:
+    """One netlist signal on one package pin, and why it went there (for ``--explain``)."""
+
     pin: int
     signal: str
     role: str  # "input", "rand", "output", "register"
@@ -69,6 +71,8 @@ class PinUse:
 
 @dataclass(frozen=True)
 class Fit:
+    """The whole configured chip: the one description every writer and the fuse map read."""
+
     device: Device
     mode: str | None
     design: Collapsed
@@ -98,6 +102,7 @@ class Minimised:
 
 
 def minimise_design(design: Collapsed, method: str = "auto") -> Minimised:
+    """Minimise every result in both polarities once, so each device and mode tried reuses them."""
     high, low = {}, {}
     for r in design.results:
         if method == "exact" and r.fn.n > EXACT_HARD_LIMIT:
@@ -114,7 +119,6 @@ def fit(
     pins: dict[str, int] | None = None,
     pin_block: tuple[str, dict[str, int]] | None = None,
     covers: Minimised | None = None,
-    suggest: bool = True,
     pin_block_loc: SourceLoc | None = None,
 ) -> Fit:
     """Fit ``design`` on ``device``.
@@ -122,6 +126,8 @@ def fit(
     ``pin_block``: ``(device, {signal: pin})`` from the netlist's ``pal``
     line (used only when its device is ``device``; errors it causes point at
     ``pin_block_loc``); ``pins``: ``--pins`` overrides, applied on top.
+    A design too big for ``device`` is refused with the numbers and the
+    first other device that takes it with automatic pins.
     """
     if device not in DEVICES:
         raise FitError(f"unknown device '{device}'{did_you_mean(device, DEVICES)}; "
@@ -131,9 +137,7 @@ def fit(
     try:
         return _fit(design, dev, pins or {}, pin_block, covers, pin_block_loc)
     except CapacityError as err:
-        if suggest:
-            raise CapacityError(err.message + _suggestion(design, dev, covers), err.loc) from None
-        raise
+        raise CapacityError(err.message + _suggestion(design, dev, covers), err.loc) from None
 
 
 def _suggestion(design: Collapsed, failed: Device, covers: Minimised) -> str:

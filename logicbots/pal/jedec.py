@@ -105,9 +105,13 @@ class Jedec:
     header: str
     fuse_checksum: int | None
     transmission_checksum: int | None
+    #: The file name errors about this file point at.
+    source: str = "<jedec>"
 
 
-_FIELD = re.compile(r"\s*([A-Z])")
+#: Fields in which a line break followed by a field letter can only mean a
+#: lost ``*`` (L may wrap its 0/1 digits over lines, N is free text).
+_NO_LETTER_AFTER_BREAK = "QFGCL"
 
 
 def read_jedec(data: bytes, filename: str = "<jedec>") -> Jedec:
@@ -154,6 +158,12 @@ def read_jedec(data: bytes, filename: str = "<jedec>") -> Jedec:
         pos += len(raw) + 1
         if not field:
             continue
+        run_on = re.search(r"[\r\n]\s*[A-Z]", field)
+        if run_on and field[0] in _NO_LETTER_AFTER_BREAK:
+            nxt = run_on.end() - 1
+            this, then = field[: run_on.start()].split(), field[nxt:].split()
+            raise JedecError(f"field '{this[0][:12]}' runs on into '{then[0][:12]}' on the next line: "
+                             f"a '*' is missing before '{then[0][:12]}'", loc_at(at + nxt))
         code, rest = field[0], field[1:]
         if code == "Q":
             m = re.fullmatch(r"([FP])\s*(\d+)", rest.strip()) or re.fullmatch(r"(V)\s*(\d+)", rest.strip())
@@ -201,7 +211,7 @@ def read_jedec(data: bytes, filename: str = "<jedec>") -> Jedec:
         want = fuse_checksum(fuses)
         if fc != want:
             raise JedecError(f"fuse checksum C{fc:04X} does not match the fuses (C{want:04X})", loc_at(at))
-    return Jedec(fuses, qf, qp, default or 0, security, tuple(notes), header.strip(), fc, trans)
+    return Jedec(fuses, qf, qp, default or 0, security, tuple(notes), header.strip(), fc, trans, filename)
 
 
 def _loc(data: bytes, filename: str, offset: int) -> SourceLoc:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import JedecError
+from ..errors import JedecError, SourceLoc
 from ..ir import Netlist
 from ..sim.compiled import Evaluator
 from ..sim.truthtable import truth_table
@@ -33,6 +33,8 @@ CHUNK = 1 << 14
 
 @dataclass(frozen=True)
 class PinMap:
+    """Where each netlist signal sits on the chip, as the file's notes (or ``--pins``) say."""
+
     pins: dict[str, int]  # signal → pin
     inverted: frozenset[str]  # registers whose pin holds the complement
     device: str | None
@@ -40,12 +42,19 @@ class PinMap:
 
 @dataclass(frozen=True)
 class Verdict:
+    """The outcome: agreement, how much was checked, and the counterexample when not."""
+
     ok: bool
     checked: int  # combinations (plus sequence ticks × lanes)
     message: str
 
 
 def pin_map_from_notes(jed: Jedec) -> PinMap:
+    """The pins named by ``N PIN <n> <signal> <role> [INVERTED]`` and ``N DEVICE`` notes.
+
+    Other notes (and files written by other tools, with none) are ignored:
+    the pins can always be given by hand instead.
+    """
     pins: dict[str, int] = {}
     inverted: set[str] = set()
     device = None
@@ -69,21 +78,27 @@ def verify(
     lanes: int = 64,
     ticks: int = 200,
 ) -> Verdict:
+    """Simulate the chip ``jed`` programs and hold it against ``netlist`` (see the module docstring).
+
+    A mismatch is a :class:`Verdict` with ``ok=False``; a file that cannot be
+    checked at all (unknown device, fuse count of another chip, a netlist
+    output or register with no pin) raises :class:`JedecError`.
+    """
     pm = pins or pin_map_from_notes(jed)
+    where = SourceLoc(jed.source, 1)
     name = device or pm.device
     dev = DEVICES.get(name.upper()) if name else BY_FUSE_COUNT.get(jed.qf)
     if dev is None:
-        raise JedecError(f"cannot tell the device of a {jed.qf}-fuse file; pass --device")
+        raise JedecError(f"cannot tell the device of a {jed.qf}-fuse file; pass --device", where)
     if dev.n_fuses != jed.qf:
-        raise JedecError(f"the file has QF{jed.qf}; a {dev.name} has {dev.n_fuses} fuses")
+        raise JedecError(f"the file has QF{jed.qf}; a {dev.name} has {dev.n_fuses} fuses", where)
     chip = Chip(dev, jed.fuses)
     tt = truth_table(netlist)
-    for o in netlist.outputs:
-        if o.name not in pm.pins:
-            return Verdict(False, 0, f"output '{o.name}' has no pin in the JEDEC notes")
-    for r in netlist.dff_nets:
-        if netlist.net_names[r] not in pm.pins:
-            return Verdict(False, 0, f"register '{netlist.net_names[r]}' has no pin in the JEDEC notes")
+    needed = [("output", o.name) for o in netlist.outputs] + [("register", netlist.net_names[r]) for r in netlist.dff_nets]
+    for what, signal in needed:
+        if signal not in pm.pins:
+            raise JedecError(f"{what} '{signal}' has no pin in the JEDEC notes; "
+                             f"give every pin with --pins NAME=PIN,...", where)
     cols = tt.columns()
     checked = 0
     for start in range(0, tt.n_rows, CHUNK):

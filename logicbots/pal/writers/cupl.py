@@ -10,6 +10,7 @@ CUPL_DEVICE = {"GAL16V8": "G16V8", "GAL22V10": "G22V10", "PAL16L8": "P16L8"}
 
 
 def write_cupl(fit: Fit) -> str:
+    """CUPL source for ``fit``: header, pin list (outputs riding on a register noted), equations."""
     pins = pin_names(fit)
     names = chip_names(fit)
     d = fit.design

@@ -14,6 +14,7 @@ from .names import chip_names, pin_names, product_text
 
 
 def write_galasm(fit: Fit) -> str:
+    """GALasm 2.1 source that assembles to :func:`~logicbots.pal.fusemap.fuses` of ``fit``."""
     if fit.device.name == "PAL16L8":
         raise ValueError("GALasm does not assemble for the PAL16L8 (use the CUPL or PALASM file)")
     dev = fit.device

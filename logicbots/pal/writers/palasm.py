@@ -7,6 +7,7 @@ from .names import chip_names, pin_names, pin_uses, product_text
 
 
 def write_palasm(fit: Fit) -> str:
+    """PALASM source for ``fit``: declarations, one PIN line per used pin, equations."""
     pins = pin_names(fit)
     names = chip_names(fit)
     d = fit.design

@@ -17,6 +17,7 @@ from .names import chip_names, pin_names, pin_uses
 
 
 def write_pinout(fit: Fit, fuses: np.ndarray, jed_name: str) -> str:
+    """The markdown wiring sheet: DIP drawing, every pin's connection, motor table, equations."""
     dev = fit.device
     d = fit.design
     names = chip_names(fit)
