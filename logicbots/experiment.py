@@ -9,17 +9,18 @@ index): the same grid gives the same numbers on any machine and in any order.
 
 Experiments:
 
-* :func:`box_push` — finish fraction and mean steps to finish for each
+* box push — finish fraction and mean steps to finish for each
   netlist and population size (the paper's Table 2/3 grid, our controllers).
-* :func:`stagnation` — robots evenly around the box, the stagnation monitor
+* stagnation — robots evenly around the box, the stagnation monitor
   disabled vs enabled (a netlist ``wire monitor_on = 1`` switch set to 0 in a
-  variant copy).
-
+  variant copy made by :func:`netlist_variant`).
 * cycles — the same switch mechanism for the cyclic-behaviour detector
   (``wire cycle_on = 1``) in the ordinary box-push world.
 
+Both variant experiments are grids of variant copies (``logicbots.cli.experiment``).
 Reports are markdown tables and a matplotlib plot, written by
-:func:`write_box_push_report` / :func:`write_variant_report`.
+:func:`write_box_push_report` / :func:`write_variant_report`; the paths they
+record are relative to the working directory (:func:`portable_path`).
 """
 
 from __future__ import annotations
@@ -36,8 +37,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from .errors import LogicbotsError
-from .lang import load_netlist
-from .run import Simulation
+from .run import Simulation, TickRecord
 from .simulate import load_population
 from .world import default_scenario, load_scenario
 
@@ -99,7 +99,7 @@ def run_trial(
     cyclic = [0, 0]  # cyclic windows, windows
     min_path = CYCLE_PATH * CYCLE_WINDOW * scenario.speeds.fast
 
-    def on_tick(record) -> None:  # noqa: ANN001 - TickRecord
+    def on_tick(record: TickRecord) -> None:
         w = sim.world
         path[:] += np.hypot(*(w.positions - last).T)
         last[:] = w.positions
@@ -109,14 +109,14 @@ def run_trial(
             cyclic[1] += w.n_robots
             start[:] = w.positions
             path[:] = 0.0
-        active = [c for c in sim.controllers if len(c.robots)]
-        for k, (c, pr) in enumerate(zip(active, record.probes)):
-            offset = len(c.behavior_nets)
-            now = pr[offset:]
+        # record.probes has one array per controller (zero columns for a group
+        # with no robots): behaviour nets, this trial's event nets, the arbiters'
+        # nets; zip with the event names stops before the arbiters'.
+        for k, (c, pr) in enumerate(zip(sim.controllers, record.probes)):
+            now = pr[len(c.behavior_nets):]
             before = previous[k] if previous[k] is not None else np.zeros_like(now)
             rising = (now & ~before).sum(axis=1)
-            names = probe_names[sim.controllers.index(c)]
-            for name, count in zip(names, rising):
+            for name, count in zip(probe_names[k], rising):
                 events[name] += int(count)
             previous[k] = now.copy()
         if sim.world.tick == FIG6_STEPS:
@@ -145,6 +145,20 @@ def _run_trial_kwargs(kwargs: dict) -> dict:
     return run_trial(**kwargs)
 
 
+def portable_path(path: str | os.PathLike | None) -> str | None:
+    """``path`` relative to the working directory when it lies inside it, else as given.
+
+    Reports record which files they ran; an absolute path would tie a committed
+    result to one machine's checkout.
+    """
+    if path is None:
+        return None
+    full, here = os.path.abspath(path), os.getcwd()
+    if os.path.commonpath([full, here]) == here:
+        return os.path.relpath(full, here)
+    return os.fspath(path)
+
+
 @dataclass(frozen=True)
 class Grid:
     """Which trials to run: every netlist × robot count × trial index."""
@@ -159,7 +173,15 @@ class Grid:
     #: seed every netlist's trials from this name instead of its own (paired variants)
     seed_key: str | None = None
 
+    def record(self) -> dict:
+        """The grid as a report records it, its paths made portable (:func:`portable_path`)."""
+        return self.__dict__ | {
+            "netlists": [portable_path(nl) for nl in self.netlists],
+            "scenario": portable_path(self.scenario),
+        }
+
     def jobs(self) -> list[dict]:
+        """One ``run_trial`` keyword dict per trial, netlist by netlist, then robots, then trial."""
         out = []
         for k, nl in enumerate(self.netlists):
             label = self.labels[k] if self.labels else Path(nl).name
@@ -179,8 +201,11 @@ def run_grid(
 ) -> list[dict]:
     """Run every trial of ``grid`` (in a process pool when ``workers > 1``), in grid order."""
     jobs = grid.jobs()
-    for nl in dict.fromkeys(grid.netlists):  # fail fast, in this process, on a bad netlist
-        load_netlist(nl)
+    # Fail fast, in this process, on a bad scenario or netlist (not after a
+    # pool of workers has run into it, or after half the grid).
+    scenario = load_scenario(grid.scenario) if grid.scenario else default_scenario()
+    for nl in dict.fromkeys(grid.netlists):
+        load_population(scenario, nl)
     results: list[dict] = []
     if workers <= 1:
         for k, job in enumerate(jobs):
@@ -250,7 +275,10 @@ def netlist_variant(path: str | os.PathLike, switches: dict[str, int], out_dir: 
     Refuses (LogicbotsError) when a switch is not declared as such a line, so
     an experiment never silently measures the unmodified netlist.
     """
-    text = Path(path).read_text(encoding="utf-8")
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise LogicbotsError(f"cannot read netlist '{os.fspath(path)}': {getattr(err, 'strerror', None) or err}") from None
     suffix = []
     for name, value in switches.items():
         pattern = re.compile(rf"^(wire\s+{re.escape(name)}\s*=\s*)[01]\b", re.M)
@@ -371,7 +399,7 @@ def write_box_push_report(results: list[dict], out_dir: str | os.PathLike, grid:
                         f"{row['mean_units']:.0f} | {row['finished_by_404']} |\n")
     (out / "box_push.md").write_text("".join(text), encoding="utf-8")
     plot_box_push(cells, out / "box_push.png", grid.steps)
-    summary = {"grid": grid.__dict__, "cells": [c.__dict__ | {"rate": c.rate} for c in cells], "fig6": fig6}
+    summary = {"grid": grid.record(), "cells": [c.__dict__ | {"rate": c.rate} for c in cells], "fig6": fig6}
     (out / "box_push.json").write_text(json.dumps({"summary": summary, "trials": results}, indent=1), encoding="utf-8")
     return summary
 
@@ -403,7 +431,7 @@ def write_variant_report(
             + "\nThe cyclic-window metric: a robot's 100-tick window in which it travelled at least 40% of what "
             "full speed covers but ended less than 35% of that path from where it began.\n")
     (out / f"{stem}.md").write_text(text, encoding="utf-8")
-    summary = {"grid": grid.__dict__, "cells": [c.__dict__ | {"rate": c.rate} for c in cells]}
+    summary = {"grid": grid.record(), "cells": [c.__dict__ | {"rate": c.rate} for c in cells]}
     (out / f"{stem}.json").write_text(json.dumps({"summary": summary, "trials": results}, indent=1), encoding="utf-8")
     return summary
 
@@ -418,6 +446,7 @@ __all__ = [
     "fig6_comparison",
     "netlist_variant",
     "plot_box_push",
+    "portable_path",
     "run_grid",
     "run_trial",
     "stagnation_table",

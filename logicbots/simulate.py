@@ -37,9 +37,16 @@ def load_population(
     """
     cache: dict[str, Netlist] = {}
     out = []
-    for group in scenario.robots:
+    for k, group in enumerate(scenario.robots):
         if group.netlist is not None:
             path = group.netlist
+            if not os.path.isfile(path):
+                # Name the scenario key, not just the file: the path was resolved
+                # against the scenario's folder, which the user may not expect.
+                raise LogicbotsError(
+                    f"{scenario.source}: robots[{k}].netlist: no such file '{path}' "
+                    "(a relative path is read from the scenario file's folder)"
+                )
         elif netlist_path is not None:
             path = os.fspath(netlist_path)
         else:
@@ -68,6 +75,8 @@ def prepare(
     scenario = load_scenario(scenario_path) if scenario_path else default_scenario()
     if robots is not None:
         scenario = scenario.with_robots(robots)
+    if scenario.n_robots == 0:
+        raise LogicbotsError("the run has no robots: give --robots N (N >= 1) or a robot count in the scenario")
     if steps is not None:
         if steps < 0:
             raise LogicbotsError(f"--steps must be >= 0, got {steps}")
@@ -76,8 +85,7 @@ def prepare(
         raise LogicbotsError(f"--seed must be >= 0, got {seed}")
     if vcd_robot is not None and not 0 <= vcd_robot < scenario.n_robots:
         raise LogicbotsError(
-            f"--robot {vcd_robot} is out of range: the run has {scenario.n_robots} robots"
-            + (f" (0..{scenario.n_robots - 1})" if scenario.n_robots else "")
+            f"--robot {vcd_robot} is out of range: the run has {scenario.n_robots} robots (0..{scenario.n_robots - 1})"
         )
     netlists = load_population(scenario, netlist_path)
     seed = draw_seed() if seed is None else seed

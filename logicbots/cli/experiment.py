@@ -1,4 +1,7 @@
-"""``logicbots experiment``: the measured results (box-push sweep, stagnation)."""
+"""``logicbots experiment``: the measured results (box-push sweep, stagnation, cycles).
+
+Argument checks and output only; the trials and reports are :mod:`logicbots.experiment`.
+"""
 
 from __future__ import annotations
 
@@ -7,10 +10,19 @@ import json
 import os
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import LogicbotsError
-from ..experiment import UNITS_PER_DIAMETER, Grid, netlist_variant, run_grid, write_box_push_report, write_variant_report
+from ..experiment import (
+    UNITS_PER_DIAMETER,
+    Grid,
+    netlist_variant,
+    portable_path,
+    run_grid,
+    write_box_push_report,
+    write_variant_report,
+)
 from ..world import load_scenario
 from .progress import Progress
 
@@ -29,6 +41,17 @@ def _ints(text: str) -> tuple[int, ...]:
     return out
 
 
+def _count(text: str) -> int:
+    """A robot count for ``cycles --robots``: a whole number >= 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"a run needs at least one robot, got {n}")
+    return n
+
+
 def _common(p: argparse.ArgumentParser, steps: int, seeds: int) -> None:
     p.add_argument("--seeds", type=int, default=seeds, metavar="N", help=f"trials per cell (default {seeds})")
     p.add_argument("--steps", type=int, default=steps, metavar="N", help=f"step limit per run (default {steps})")
@@ -41,7 +64,7 @@ def _common(p: argparse.ArgumentParser, steps: int, seeds: int) -> None:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "experiment",
-        help="measured results: box-push sweep, stagnation",
+        help="measured results: box-push sweep, stagnation, cyclic behaviour",
         description="Seeded, reproducible experiments; each writes a markdown table (and a plot) to --output.",
     )
     esub = p.add_subparsers(dest="experiment", metavar="EXPERIMENT")
@@ -90,33 +113,51 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     c.add_argument("--netlist", default=NETLISTS[1], metavar="FILE", help="netlist with the switch wires")
     c.add_argument("--scenario", metavar="FILE", help="scenario YAML (default: the paper's world)")
-    c.add_argument("--robots", type=int, default=5, metavar="N", help="robots (default 5)")
+    c.add_argument("--robots", type=_count, default=5, metavar="N", help="robots (default 5)")
     _common(c, 1000, 40)
     c.set_defaults(run=run_cycles)
 
 
-def _bar(label: str):
+def _check(args: argparse.Namespace) -> None:
+    """Refuse what the sweep could not use, before any trial runs."""
+    for option, value in (("--seeds", args.seeds), ("--steps", args.steps), ("--workers", args.workers)):
+        if value < 1:
+            raise LogicbotsError(f"{option} must be >= 1, got {value}")
+    if getattr(args, "units_per_diameter", 1.0) <= 0:
+        raise LogicbotsError(f"--units-per-diameter must be > 0, got {args.units_per_diameter:g}")
+    try:  # made now, so a bad --output is refused before the sweep rather than after it
+        Path(args.output).mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise LogicbotsError(f"cannot make the report folder '{args.output}': {err.strerror or err}") from None
+
+
+def _sweep(grid: Grid, args: argparse.Namespace, label: str) -> list[dict]:
+    """Run the grid with a progress bar on a terminal."""
     bar = Progress(1, label)
 
     def update(done: int, total: int) -> None:
         bar.total = total
         bar.update(done)
 
-    return bar, update
-
-
-def run_box_push(args: argparse.Namespace) -> int:
-    if args.seeds < 1 or args.steps < 1:
-        raise LogicbotsError("--seeds and --steps must be >= 1")
-    grid = Grid(tuple(args.netlists), tuple(args.robots), args.seeds, args.steps, args.seed, args.scenario)
-    bar, update = _bar("box-push")
     with bar:
-        results = run_grid(grid, workers=args.workers, progress=update)
-    summary = write_box_push_report(results, args.output, grid, args.units_per_diameter)
+        return run_grid(grid, workers=args.workers, progress=update)
+
+
+def _show(summary: dict, args: argparse.Namespace, stem: str) -> None:
+    """Print the summary (``--json``) or the markdown report just written."""
     if args.json:
         print(json.dumps(summary, indent=1))
     else:
-        print((Path(args.output) / "box_push.md").read_text(encoding="utf-8"))
+        print((Path(args.output) / f"{stem}.md").read_text(encoding="utf-8"))
+
+
+def run_box_push(args: argparse.Namespace) -> int:
+    _check(args)
+    grid = Grid(tuple(args.netlists), tuple(args.robots), args.seeds, args.steps, args.seed, args.scenario)
+    results = _sweep(grid, args, "box-push")
+    summary = write_box_push_report(results, args.output, grid, args.units_per_diameter)
+    _show(summary, args, "box_push")
+    if not args.json:
         print(f"wrote {os.path.join(args.output, 'box_push.md')}, box_push.png, box_push.json", file=sys.stderr)
     return 0
 
@@ -133,20 +174,21 @@ CYCLE_VARIANTS = (
 
 
 def _run_variants(args: argparse.Namespace, variants, robots: int, stem: str, title: str, intro: str) -> int:
-    if args.seeds < 1 or args.steps < 1:
-        raise LogicbotsError("--seeds and --steps must be >= 1")
+    """Run every switch setting of ``args.netlist`` on the same seeds and write ``STEM.md``/``.json``."""
+    _check(args)
     with tempfile.TemporaryDirectory(prefix="logicbots-variants-") as tmp:
         paths = tuple(netlist_variant(args.netlist, sw, tmp) for _, sw in variants)
         grid = Grid(paths, (robots,), args.seeds, args.steps, args.seed, args.scenario,
                     labels=tuple(name for name, _ in variants), seed_key=Path(args.netlist).name)
-        bar, update = _bar(stem)
-        with bar:
-            results = run_grid(grid, workers=args.workers, progress=update)
-    summary = write_variant_report(results, args.output, grid, stem, title, intro)
-    if args.json:
-        print(json.dumps(summary, indent=1))
-    else:
-        print((Path(args.output) / f"{stem}.md").read_text(encoding="utf-8"))
+        results = _sweep(grid, args, stem)
+    # The variant copies are gone with the temporary folder: record the source
+    # netlist and each variant's switches instead.
+    source = portable_path(args.netlist)
+    shown = replace(grid, netlists=tuple(
+        f"{source} [{' '.join(f'{k}={v}' for k, v in sw.items())}]" for _, sw in variants
+    ))
+    summary = write_variant_report(results, args.output, shown, stem, title, intro)
+    _show(summary, args, stem)
     return 0
 
 

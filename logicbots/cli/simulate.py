@@ -59,6 +59,9 @@ def run(args: argparse.Namespace) -> int:
         raise LogicbotsError("--robot chooses the robot for --vcd; give --vcd FILE too")
     if args.render:
         _check_render_args(args)
+    for path in (args.render, args.vcd):
+        if path:
+            _check_writable(path)
     sim, seed = prepare(
         args.netlist,
         args.scenario,
@@ -116,6 +119,23 @@ def _check_render_args(args: argparse.Namespace) -> None:
             )
 
 
+def _check_writable(path: str) -> None:
+    """Refuse an output file that could not be written, before the run rather than after it.
+
+    (``--trace`` needs no check: it is opened, and so refused, before the run.)
+    """
+    folder = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        problem = "it is a folder"
+    elif not os.path.isdir(folder):
+        problem = f"no such folder '{folder}'"
+    elif not os.access(folder, os.W_OK):
+        problem = f"the folder '{folder}' is not writable"
+    else:
+        return
+    raise LogicbotsError(f"cannot write {path}: {problem}")
+
+
 def _open(path: str) -> IO[str]:
     try:
         return open(path, "w", encoding="utf-8")
@@ -169,7 +189,10 @@ class _Film:
     def save(self, path: str, fps: int) -> None:
         if self._drawn != self.sim.world.tick:
             self.frames.append(self.frame())
-        self.render.save_animation(self.frames, path, fps)
+        try:
+            self.render.save_animation(self.frames, path, fps)
+        except OSError as err:  # checked before the run, but the disk may still fill or vanish
+            raise LogicbotsError(f"cannot write {path}: {err.strerror or err}") from None
 
 
 class _Quit(Exception):

@@ -22,6 +22,12 @@ import yaml
 from ..errors import ScenarioError, SourceLoc, did_you_mean
 
 
+#: Largest arena side a scenario may ask for, diameters: far above any
+#: population the world is measured at (10,000 robots take 400 d), and small
+#: enough that a 0.1 d step still moves a body's float coordinates.
+MAX_ARENA = 100_000.0
+
+
 @dataclass(frozen=True)
 class Arena:
     #: side of the square arena, robot diameters
@@ -205,6 +211,8 @@ class _Reader:
         self, node: yaml.Node, where: str, keys: Mapping[str, Callable[[yaml.Node, str], Any]]
     ) -> dict[str, Any]:
         if not isinstance(node, yaml.MappingNode):
+            if not where:
+                raise self.error(node, "a scenario must be a mapping of keys (arena:, box:, robots:, ...)")
             raise self.error(node, f"'{where}' must be a mapping of keys")
         out: dict[str, Any] = {}
         for knode, vnode in node.value:
@@ -241,7 +249,7 @@ class _Reader:
                 return None
             value = self.scalar(node, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise self.error(node, f"'{name}' must be a number, got {node.value!r}")
+                raise self.error(node, f"'{name}' must be a number, got {node.value!r}{_yaml11_hint(value)}")
             self.check_range(node, name, value, lo, hi, lo_open)
             return float(value)
 
@@ -294,6 +302,22 @@ class _Reader:
         return conv
 
 
+def _yaml11_hint(value: Any) -> str:
+    """Why a plain ``1e3`` is refused: YAML 1.1 (PyYAML) reads a float only with a dot."""
+    if not isinstance(value, str):
+        return ""
+    try:
+        number = float(value)
+    except ValueError:
+        return ""
+    if not math.isfinite(number):
+        return ""
+    text = repr(number)
+    if "e" in text and "." not in text:
+        text = text.replace("e", ".0e")
+    return f" (YAML reads it as text: write {text})"
+
+
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     """Read and check a scenario file; netlist paths resolve against its folder."""
     path = os.fspath(path)
@@ -302,6 +326,10 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
             text = fh.read()
     except OSError as err:
         raise ScenarioError(f"cannot read scenario '{path}': {err.strerror}") from None
+    except UnicodeDecodeError as err:
+        raise ScenarioError(
+            f"cannot read scenario '{path}': not UTF-8 text (byte {err.start}); is it a YAML file?"
+        ) from None
     return parse_scenario(text, path)
 
 
@@ -310,6 +338,8 @@ def parse_scenario(text: str, path: str = "<scenario>") -> Scenario:
     r = _Reader(path, text)
     try:
         root = yaml.compose(text)
+    except RecursionError:
+        raise ScenarioError(f"{path}: not a scenario: its YAML is nested too deep to read") from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         problem = getattr(err, "problem", None) or str(err)
@@ -370,7 +400,7 @@ def parse_scenario(text: str, path: str = "<scenario>") -> Scenario:
         )
 
     keys = {
-        "arena": sub(Arena, {"size": r.number(2, lo_open=True), "edges": r.choice("open", "walls")}),
+        "arena": sub(Arena, {"size": r.number(2, MAX_ARENA, lo_open=True), "edges": r.choice("open", "walls")}),
         "box": sub(
             Box,
             {

@@ -1,0 +1,77 @@
+"""``logicbots experiment`` refuses bad arguments and inputs before the sweep, with a clear message."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from logicbots.cli import main
+from logicbots.experiment import Grid, portable_path, run_grid, write_variant_report
+
+ROOT = Path(__file__).resolve().parent.parent
+AGF = str(ROOT / "netlists" / "avoid_goal_find.net")
+SMALL = ["--seeds", "1", "--steps", "3", "--workers", "1"]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["box-push", "--seeds", "0"], "error: --seeds must be >= 1, got 0"),
+        (["box-push", "--steps", "0"], "error: --steps must be >= 1, got 0"),
+        (["box-push", "--workers", "0"], "error: --workers must be >= 1, got 0"),
+        (["box-push", "--units-per-diameter", "-1"], "error: --units-per-diameter must be > 0, got -1"),
+        (["box-push", *SMALL, "--robots", "2", "-o", "{dir}/file/sub"], "error: cannot make the report folder '{dir}/file/sub'"),
+        (["box-push", *SMALL, "--robots", "2", "--scenario", "{dir}/junk.yaml", "-o", "{dir}/r"], "not UTF-8 text"),
+        (["box-push", *SMALL, "--robots", "2", "--scenario", "{dir}/nonet.yaml", "-o", "{dir}/r"],
+         "robots[0].netlist: no such file '{dir}/nothere.net'"),
+        (["stagnation", *SMALL, "--netlist", "{dir}/nothere.net", "-o", "{dir}/r"],
+         "error: cannot read netlist '{dir}/nothere.net': No such file or directory"),
+    ],
+)
+def test_refused_with_exit_1(tmp_path, capsys, args, message):
+    (tmp_path / "file").write_text("")
+    (tmp_path / "junk.yaml").write_bytes(b"\xbb\xff\x00")
+    (tmp_path / "nonet.yaml").write_text("robots:\n  - {netlist: nothere.net, count: 2}\n")
+    args = [a.replace("{dir}", str(tmp_path)) for a in args]
+    assert main(["experiment", *args]) == 1
+    captured = capsys.readouterr()
+    assert message.replace("{dir}", str(tmp_path)) in captured.err
+    assert captured.out == "" and "Traceback" not in captured.err
+
+
+@pytest.mark.parametrize(("value", "message"), [("abc", "expected a whole number, got 'abc'"),
+                                                 ("0", "a run needs at least one robot, got 0"),
+                                                 ("-2", "a run needs at least one robot, got -2")])
+def test_cycles_robot_count_is_checked_by_argparse(capsys, value, message):
+    with pytest.raises(SystemExit):
+        main(["experiment", "cycles", "--robots", value])
+    assert message in capsys.readouterr().err
+
+
+def test_portable_path_is_relative_inside_the_working_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert portable_path(tmp_path / "netlists" / "a.net") == os.path.join("netlists", "a.net")
+    assert portable_path("/elsewhere/a.net") == "/elsewhere/a.net"
+    assert portable_path(None) is None
+
+
+def test_reports_record_paths_relative_to_the_working_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    grid = Grid((AGF,), (2,), 1, 3, scenario=str(ROOT / "scenarios" / "stagnation.yaml"))
+    results = run_grid(grid, workers=1)
+    summary = write_variant_report(results, tmp_path, grid, "v", "t", "i")
+    assert summary["grid"]["netlists"] == [os.path.join("netlists", "avoid_goal_find.net")]
+    assert summary["grid"]["scenario"] == os.path.join("scenarios", "stagnation.yaml")
+    recorded = json.loads((tmp_path / "v.json").read_text())["summary"]["grid"]
+    assert (recorded["netlists"], recorded["scenario"]) == (summary["grid"]["netlists"], summary["grid"]["scenario"])
+
+
+def test_variant_reports_name_the_source_netlist_and_switches(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(ROOT)
+    assert main(["experiment", "cycles", "--robots", "2", *SMALL, "-o", str(tmp_path), "--json"]) == 0
+    grid = json.loads(capsys.readouterr().out)["grid"]
+    sub = os.path.join("netlists", "subsumption.net")
+    assert grid["netlists"] == [f"{sub} [monitor_on=1 cycle_on=0]", f"{sub} [monitor_on=1 cycle_on=1]"]
