@@ -21,6 +21,7 @@ stays under a minute).  Sections report progress with :func:`progress`
 from __future__ import annotations
 
 import importlib
+import itertools
 import platform
 import sys
 import time
@@ -119,6 +120,17 @@ def random_netlist(
     return b.build()
 
 
+def speedup_row(robots: int, fast: float, naive: float) -> dict:
+    """One row of a fast-vs-naive whole-tick table (``fast``, ``naive``: ticks/s)."""
+    return {
+        "robots": robots,
+        "ticks_per_s": round(fast, 1),
+        "robot_ticks_per_s": round(fast * robots),
+        "naive_robot_ticks_per_s": round(naive * robots),
+        "speedup_vs_naive": round(fast / naive, 1),
+    }
+
+
 def _logics() -> list[tuple[str, Netlist]]:
     logics = []
     if REFERENCE_NETLIST.exists():
@@ -143,32 +155,22 @@ def _pyrtl_rate(netlist: Netlist, min_time: float) -> float | None:
     names = blif_names(netlist)
     n_pi = len(netlist.inputs) + len(netlist.rand_nets)
     rng = np.random.default_rng(1)
-    vectors = [dict(zip(names.inputs[:n_pi], map(int, row))) for row in rng.integers(0, 2, (64, n_pi))]
-    state = {"t": 0}
-
-    def step() -> None:
-        sim.step(vectors[state["t"] % 64])
-        state["t"] += 1
-
-    result = rate(step, len(netlist.order), min_time)
+    vectors = itertools.cycle(
+        [dict(zip(names.inputs[:n_pi], map(int, row))) for row in rng.integers(0, 2, (64, n_pi))])
+    result = rate(lambda: sim.step(next(vectors)), len(netlist.order), min_time)
     pyrtl.reset_working_block()
     return result
 
 
 def _interpreter_rate(netlist: Netlist, min_time: float) -> float:
+    """Gate evaluations/s of the reference interpreter, cycling 64 seeded input vectors."""
     it = Interpreter(netlist)
     rng = np.random.default_rng(2)
-    vectors = [
+    vectors = itertools.cycle([
         (rng.integers(0, 2, len(netlist.inputs)).tolist(), rng.integers(0, 2, len(netlist.rand_nets)).tolist())
         for _ in range(64)
-    ]
-    state = {"t": 0}
-
-    def step() -> None:
-        it.step(*vectors[state["t"] % 64])
-        state["t"] += 1
-
-    return rate(step, len(netlist.order), min_time)
+    ])
+    return rate(lambda: it.step(*next(vectors)), len(netlist.order), min_time)
 
 
 def _compiled_rates(netlist: Netlist, lanes: int, min_time: float) -> tuple[float, float]:
@@ -255,6 +257,7 @@ def evaluator_section(quick: bool) -> dict:
 
 
 def _target(value: float, bound: float, sense: str) -> dict:
+    """A README target as data: the measured value, its bound and whether it was met."""
     return {"value": value, "bound": bound, "met": value >= bound if sense == ">=" else value <= bound}
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .bench import REFERENCE_NETLIST, progress, ticks_per_second
+from .bench import REFERENCE_NETLIST, progress, speedup_row, ticks_per_second
 from .lang import load_netlist
 from .run import Simulation
 from .world.bench import ROBOTS, bench_scenario
@@ -42,15 +42,7 @@ def simulation_bench(quick: bool) -> dict:
         progress(f"simulation: {n} robots (naive)")
         naive_ticks = 3 if n >= 10_000 else (10 if n >= 1000 else 1000)
         naive = ticks_per_second(_simulation(n, "reference", "interpreter").tick, min_time, naive_ticks)
-        rows.append(
-            {
-                "robots": n,
-                "ticks_per_s": round(fast, 1),
-                "robot_ticks_per_s": round(fast * n),
-                "naive_robot_ticks_per_s": round(naive * n),
-                "speedup_vs_naive": round(fast / naive, 1),
-            }
-        )
+        rows.append(speedup_row(n, fast, naive))
     by_n = {r["robots"]: r for r in rows}
     notes = [
         f"netlist: {REFERENCE_NETLIST.name}; default scenario, arena grown to fit the population",

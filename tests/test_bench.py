@@ -69,3 +69,13 @@ def test_random_netlist_is_seeded():
 def test_unknown_section_is_refused():
     with pytest.raises(ValueError, match="unknown bench section"):
         bench.run(quick=True, only=["nope"])
+
+
+def test_speedup_row_scales_by_the_population():
+    assert bench.speedup_row(1000, 50.04, 2.5) == {
+        "robots": 1000,
+        "ticks_per_s": 50.0,
+        "robot_ticks_per_s": 50_040,
+        "naive_robot_ticks_per_s": 2_500,
+        "speedup_vs_naive": 20.0,
+    }

@@ -100,6 +100,9 @@ def test_source_column_is_bit_of_row_index():
     for j in range(8):
         assert tt.source_column(j).tolist() == [bool((r >> j) & 1) for r in range(256)]
     assert tt.column(0).tolist() == [r == 255 for r in range(256)]
+    block = tt.source_rows(100, 103)
+    assert block.shape == (8, 3)
+    assert block.T.tolist() == [[bool((r >> j) & 1) for j in range(8)] for r in (100, 101, 102)]
 
 
 def test_truth_table_over_several_chunks():

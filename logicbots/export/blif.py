@@ -30,6 +30,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from itertools import product
+from typing import Callable
 
 from ..ir import Netlist, Op
 from ..sim.interpreter import gate_value
@@ -93,7 +94,9 @@ def _names(ins: list[str], out: str, rows: list[str]) -> list[str]:
     return [f".names {' '.join([*ins, out])}", *rows]
 
 
-def _cover(op: Op, args: tuple[int, ...], names: tuple[str, ...], out: str, fresh) -> list[str]:
+def _cover(
+    op: Op, args: tuple[int, ...], names: tuple[str, ...], out: str, fresh: Callable[[], str]
+) -> list[str]:
     """``.names`` lines computing ``op(args)`` into ``out``; ``fresh()`` names a helper net."""
     distinct = list(dict.fromkeys(args))
     k = len(distinct)
@@ -116,21 +119,16 @@ def _cover(op: Op, args: tuple[int, ...], names: tuple[str, ...], out: str, fres
             sigs = [*sigs[2:], helper]
         return lines + _parity(sigs, out, invert)
     # buf, not, mux: enumerate the on-set over the distinct args.
-    rows = []
-    for bits in product((0, 1), repeat=k):
-        value = dict(zip(distinct, bits))
-        if gate_value(op, [value[a] for a in args]):
-            rows.append("".join(map(str, bits)) + " 1")
-    return _names(ins, out, rows)
+    return _names(ins, out, _on_set(k, lambda bits: gate_value(op, [dict(zip(distinct, bits))[a] for a in args])))
 
 
 def _parity(ins: list[str], out: str, invert: bool) -> list[str]:
-    rows = [
-        "".join(map(str, bits)) + " 1"
-        for bits in product((0, 1), repeat=len(ins))
-        if sum(bits) % 2 != invert
-    ]
-    return _names(ins, out, rows)
+    return _names(ins, out, _on_set(len(ins), lambda bits: sum(bits) % 2 != invert))
+
+
+def _on_set(k: int, value: Callable[[tuple[int, ...]], int]) -> list[str]:
+    """The ``.names`` rows (``bits 1``) of every k-bit combination where ``value`` is true."""
+    return ["".join(map(str, bits)) + " 1" for bits in product((0, 1), repeat=k) if value(bits)]
 
 
 def write_blif(netlist: Netlist) -> str:

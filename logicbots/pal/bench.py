@@ -20,11 +20,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import LogicbotsError
 from ..ir import Netlist
 from .boolfunc import BoolFunc, cube_bits, minterms
 from .collapse import collapse
 from .export import export_netlist
-from .minimise import minimise
+from .minimise import choose_polarity, minimise
 
 NETLIST_DIR = Path(__file__).resolve().parents[2] / "netlists"
 
@@ -37,7 +38,7 @@ def _functions(quick: bool, rng: np.random.Generator) -> list[tuple[str, str, Bo
     for path in sorted(NETLIST_DIR.glob("*.net")):
         try:
             design = collapse(load_netlist(path))
-        except Exception:  # a netlist being edited right now must not break the bench
+        except LogicbotsError:  # too many sources to collapse (subsumption.net has 46): no chip functions
             continue
         for r in design.results:
             out.append(("netlists/*.net", f"{path.stem}:{r.name}", r.fn))
@@ -108,6 +109,7 @@ def _count_cubes(blif: str) -> dict[str, int]:
 
 
 def _fit_time(netlist: Netlist, quick: bool) -> float:
+    """Best-of-N seconds for the whole ``export_netlist`` road (collapse to rendered files)."""
     reps = 3 if quick else 10
     best = float("inf")
     for _ in range(reps):
@@ -127,8 +129,7 @@ def pal_bench(quick: bool) -> dict:
     for _, _, f in funcs:
         t0 = time.perf_counter()
         high = minimise(f)
-        low = minimise(f.complement())
-        best = low if (low.terms, low.literals) < (high.terms, high.literals) else high
+        _, best = choose_polarity(high, minimise(f.complement()))
         t_min.append(time.perf_counter() - t0)
         ours_high.append(high.terms)
         ours_best.append(best.terms)

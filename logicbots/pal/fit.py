@@ -26,7 +26,7 @@ from ..errors import FitError, SourceLoc, did_you_mean
 from .boolfunc import Cube
 from .collapse import Collapsed, Result
 from .devices import DEVICES, GAL16V8, GAL22V10, PAL16L8, Device
-from .minimise import EXACT_HARD_LIMIT, Cover, minimise
+from .minimise import EXACT_HARD_LIMIT, Cover, choose_polarity, minimise
 
 #: (pin, positive): the pin's logic value, or its complement.
 Literal = tuple[int, bool]
@@ -316,9 +316,7 @@ def _polarity(dev: Device, result: Result, covers: Minimised, inverted: bool) ->
         return False, low  # fixed active-low outputs
     if dev is GAL22V10 and result.kind == "register":
         return True, high  # registered feedback polarity: see module docstring
-    if (low.terms, low.literals) < (high.terms, high.literals):
-        return False, low
-    return True, high
+    return choose_polarity(high, low)
 
 
 def _inverted(dev: Device, result: Result) -> bool:

@@ -38,11 +38,13 @@ class Cover:
 
     @property
     def terms(self) -> int:
+        """Product terms: what a chip's per-output limit counts."""
         return len(self.cubes)
 
     @property
     def literals(self) -> int:
-        return sum(n_literals(c) for c in self.cubes)
+        """AND-array links: the tie-break between covers of equal size."""
+        return _lits(self.cubes)
 
 
 def minimise(f: BoolFunc, method: str = "auto") -> Cover:
@@ -72,8 +74,16 @@ def best_polarity(f: BoolFunc, method: str = "auto") -> tuple[bool, Cover]:
     output's XOR fuse inverts it.  Ties go to active high (fewer literals
     first), as a person would write it.
     """
-    high = minimise(f, method)
-    low = minimise(f.complement(), method)
+    return choose_polarity(minimise(f, method), minimise(f.complement(), method))
+
+
+def choose_polarity(high: Cover, low: Cover) -> tuple[bool, Cover]:
+    """``(active_high, cover)`` from the covers of a function and of its complement.
+
+    Fewer terms wins (the chip's limit is on terms), then fewer literals;
+    a tie goes to active high.  The fitter uses this on covers it has already
+    computed, so the rule lives in one place.
+    """
     if (low.terms, low.literals) < (high.terms, high.literals):
         return False, low
     return True, high
@@ -286,7 +296,7 @@ def espresso(f: BoolFunc, max_passes: int = 8) -> list[Cube]:
     return best
 
 
-def _lits(cover: list[Cube]) -> int:
+def _lits(cover: list[Cube] | tuple[Cube, ...]) -> int:
     return sum(n_literals(c) for c in cover)
 
 

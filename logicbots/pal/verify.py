@@ -103,7 +103,7 @@ def verify(
     checked = 0
     for start in range(0, tt.n_rows, CHUNK):
         rows = np.arange(start, min(tt.n_rows, start + CHUNK))
-        src = ((rows[None, :] >> np.arange(tt.n_sources)[:, None]) & 1).astype(bool)
+        src = tt.source_rows(start, start + len(rows))
         inputs, q = _chip_sources(chip, tt, src, pm)
         tick = chip.evaluate(inputs, q)
         bad = _compare_rows(chip, tt, cols[:, rows], tick, pm)

@@ -95,6 +95,15 @@ class TruthTable:
         """Source ``j`` over all rows: bit ``j`` of the row index."""
         return ((np.arange(self.n_rows) >> j) & 1).astype(bool)
 
+    def source_rows(self, start: int, stop: int) -> np.ndarray:
+        """Every source on rows ``start..stop-1``, bool ``(n_sources, stop - start)``.
+
+        A block at a time, for callers that walk a table too big to hold
+        unpacked (the text writer, ``verify-jedec``).
+        """
+        idx = np.arange(start, stop)
+        return ((idx[None, :] >> np.arange(self.n_sources)[:, None]) & 1).astype(bool)
+
     def on_set(self, key: int | str) -> np.ndarray:
         """Row indices where the result is 1, ascending."""
         return np.flatnonzero(self.column(key))
@@ -164,13 +173,10 @@ def truth_table(netlist: Netlist) -> TruthTable:
 def _text_rows(tt: TruthTable) -> Iterator[list[str]]:
     """Row strings in blocks, so a big table never sits unpacked in memory at once."""
     block = 1 << 12
-    k = tt.n_sources
     for start in range(0, tt.n_rows, block):
         stop = min(tt.n_rows, start + block)
-        idx = np.arange(start, stop)
-        src = ((idx[None, :] >> np.arange(k)[:, None]) & 1).astype(np.uint8)
         res = unpack(tt.words[:, start // 64 : -(-stop // 64)], stop - start)  # block % 64 == 0
-        cols = np.concatenate([src, res.astype(np.uint8)], axis=0).T
+        cols = np.concatenate([tt.source_rows(start, stop), res], axis=0).astype(np.uint8).T
         for row in cols:
             yield [str(int(v)) for v in row]
 
