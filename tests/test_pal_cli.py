@@ -117,3 +117,13 @@ def test_unknown_format_suggests_the_near_one(tmp_path, capsys):
     assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--format", "jed"]) == 1
     assert capsys.readouterr().err == (
         "error: unknown format 'jed' (did you mean 'jedec'?); choose from jedec, galasm, cupl, palasm\n")
+
+
+def test_verify_against_the_wrong_netlist_says_which_one_the_file_came_from(tmp_path, capsys):
+    seek = str(ROOT / "netlists" / "seek_light.net")
+    assert main(["export-pal", seek, "-o", str(tmp_path), "--format", "jedec"]) == 0
+    capsys.readouterr()
+    assert main(["verify-jedec", str(tmp_path / "seek_light.jed"), NETLIST]) == 1
+    err = capsys.readouterr().err
+    assert "MISMATCH: chip and netlist differ" in err
+    assert err.endswith("(the file's notes say it was exported from 'seek_light', not 'avoid_goal_find')\n")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import JedecError, LogicbotsError, SourceLoc
@@ -128,7 +129,7 @@ def run_verify(args: argparse.Namespace) -> int:
     netlist = _load(args.netlist)
     pm = pin_map_from_notes(jed)
     if args.pins:
-        pm = type(pm)(parse_pins(args.pins), pm.inverted, pm.device)
+        pm = replace(pm, pins=parse_pins(args.pins))
     verdict = verify(jed, netlist, pm, args.device, seed=args.seed)
     if args.json:
         print(json.dumps({"ok": verdict.ok, "checked": verdict.checked, "message": verdict.message}))

@@ -38,6 +38,8 @@ class PinMap:
     pins: dict[str, int]  # signal → pin
     inverted: frozenset[str]  # registers whose pin holds the complement
     device: str | None
+    #: The netlist the file was exported from (its ``N NETLIST`` note), named in a mismatch.
+    netlist: str | None = None
 
 
 @dataclass(frozen=True)
@@ -57,16 +59,18 @@ def pin_map_from_notes(jed: Jedec) -> PinMap:
     """
     pins: dict[str, int] = {}
     inverted: set[str] = set()
-    device = None
+    device = netlist = None
     for note in jed.notes:
         words = note.split()
         if len(words) >= 2 and words[0] == "DEVICE":
             device = words[1]
+        if len(words) >= 2 and words[0] == "NETLIST":
+            netlist = words[1]
         if len(words) >= 4 and words[0] == "PIN" and words[1].isdigit():
             pins[words[2]] = int(words[1])
             if "INVERTED" in words[4:]:
                 inverted.add(words[2])
-    return PinMap(pins, frozenset(inverted), device)
+    return PinMap(pins, frozenset(inverted), device, netlist)
 
 
 def verify(
@@ -109,15 +113,22 @@ def verify(
         bad = _compare_rows(chip, tt, cols[:, rows], tick, pm)
         if bad is not None:
             lane, what = bad
-            return Verdict(False, checked, _counterexample(tt, src[:, lane], what))
+            return Verdict(False, checked, _counterexample(tt, src[:, lane], what) + _other_netlist(pm, netlist))
         checked += len(rows)
     if netlist.dff_nets:
         bad_seq = _sequences(chip, netlist, pm, seed, lanes, ticks)
         if bad_seq:
-            return Verdict(False, checked, bad_seq)
+            return Verdict(False, checked, bad_seq + _other_netlist(pm, netlist))
         checked += lanes * ticks
     extra = f" and {lanes} random sequences of {ticks} ticks from power-up (seed {seed})" if netlist.dff_nets else ""
     return Verdict(True, checked, f"chip and netlist agree on all {tt.n_rows} source combinations{extra}")
+
+
+def _other_netlist(pm: PinMap, netlist: Netlist) -> str:
+    """The likeliest reason for a mismatch, when the notes give it away."""
+    if pm.netlist is None or pm.netlist == netlist.name:
+        return ""
+    return f" (the file's notes say it was exported from '{pm.netlist}', not '{netlist.name}')"
 
 
 def _chip_sources(chip: Chip, tt, src: np.ndarray, pm: PinMap):

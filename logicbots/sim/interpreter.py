@@ -49,6 +49,11 @@ def gate_value(op: Op, a: list[int]) -> int:
     raise ValueError(f"{op.value} is not a gate")
 
 
+def initial_state(netlist: Netlist) -> list[int]:
+    """Every register's init value, in ``netlist.dff_nets`` order (the state after reset)."""
+    return [int(netlist.cells[n].param) for n in netlist.dff_nets]
+
+
 def evaluate(
     netlist: Netlist,
     inputs: Sequence[int | bool],
@@ -64,7 +69,7 @@ def evaluate(
     if len(rand) != len(netlist.rand_nets):
         raise ValueError(f"expected {len(netlist.rand_nets)} random bits, got {len(rand)}")
     if state is None:
-        state = [int(netlist.cells[n].param) for n in netlist.dff_nets]
+        state = initial_state(netlist)
     if len(state) != len(netlist.dff_nets):
         raise ValueError(f"expected {len(netlist.dff_nets)} register bits, got {len(state)}")
     values: list[int | None] = [None] * netlist.n_nets
@@ -93,7 +98,8 @@ class Interpreter:
         self.reset()
 
     def reset(self) -> None:
-        self.state = [int(self.netlist.cells[n].param) for n in self.netlist.dff_nets]
+        """Registers back to their init values; no tick evaluated yet."""
+        self.state = initial_state(self.netlist)
         self.values: list[int] = []
 
     def step(self, inputs: Sequence[int | bool], rand: Sequence[int | bool] = ()) -> tuple[int, ...]:
