@@ -240,6 +240,7 @@ class Cell:
 
     @property
     def rate(self) -> float:
+        """Fraction of trials finished."""
         return self.finished / self.trials if self.trials else 0.0
 
 
@@ -324,6 +325,7 @@ def fig6_comparison(results: Iterable[dict], unit_per_diameter: float) -> dict:
 
 
 def box_push_table(cells: Sequence[Cell], steps: int) -> str:
+    """Markdown: a row per robot count, finish rate and mean steps per netlist, the paper's Table 2 beside."""
     labels = list(dict.fromkeys(c.label for c in cells))
     robots = sorted({c.robots for c in cells})
     by = {(c.label, c.robots): c for c in cells}
@@ -345,6 +347,7 @@ def box_push_table(cells: Sequence[Cell], steps: int) -> str:
 
 
 def plot_box_push(cells: Sequence[Cell], path: str | os.PathLike, steps: int) -> None:
+    """PNG: finish rate (left) and mean steps to finish with the paper's Table 2 (right), by population."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -377,6 +380,7 @@ def plot_box_push(cells: Sequence[Cell], path: str | os.PathLike, steps: int) ->
 
 
 def write_box_push_report(results: list[dict], out_dir: str | os.PathLike, grid: Grid, unit_per_diameter: float) -> dict:
+    """``box_push.md``, ``.png`` and ``.json`` (summary and every trial) in ``out_dir``; returns the summary."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cells = summarise(results)
@@ -405,6 +409,7 @@ def write_box_push_report(results: list[dict], out_dir: str | os.PathLike, grid:
 
 
 def stagnation_table(cells: Sequence[Cell]) -> str:
+    """Markdown: a row per variant, finish rate, mean steps, monitor/detector events per run, cyclic windows."""
     rows = ["| variant | robots | finished | mean steps | stall fires/run | cycle detector fires/run | sidesteps/run | cyclic windows (metric) |",
             "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for c in cells:

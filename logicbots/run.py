@@ -41,6 +41,7 @@ class Thresholders:
 
     @classmethod
     def of(cls, netlist: Netlist) -> "Thresholders":
+        """The netlist's InputSpecs, each pointed at its sensor's row in ``netlist.sensors``."""
         row = {s.name: k for k, s in enumerate(netlist.sensors)}
         sensor = np.array([row[i.sensor] for i in netlist.inputs], dtype=np.intp)
         threshold = np.array([i.threshold for i in netlist.inputs], dtype=np.float64)
@@ -168,6 +169,7 @@ class RunSummary:
     finished_at: int | None = None
 
     def as_dict(self) -> dict:
+        """The fields as plain JSON values (``--json``)."""
         return dict(self.__dict__)
 
 

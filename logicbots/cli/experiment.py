@@ -152,6 +152,7 @@ def _show(summary: dict, args: argparse.Namespace, stem: str) -> None:
 
 
 def run_box_push(args: argparse.Namespace) -> int:
+    """``experiment box-push``: the population sweep and its report."""
     _check(args)
     grid = Grid(tuple(args.netlists), tuple(args.robots), args.seeds, args.steps, args.seed, args.scenario)
     results = _sweep(grid, args, "box-push")
@@ -193,6 +194,7 @@ def _run_variants(args: argparse.Namespace, variants, robots: int, stem: str, ti
 
 
 def run_stagnation(args: argparse.Namespace) -> int:
+    """``experiment stagnation``: the scenario's fixed ring of robots, monitor and detector switched."""
     robots = load_scenario(args.scenario).n_robots  # the scenario's own fixed poses
     return _run_variants(
         args, STAGNATION_VARIANTS, robots, "stagnation", "Stagnation: robots evenly around the box",
@@ -203,6 +205,7 @@ def run_stagnation(args: argparse.Namespace) -> int:
 
 
 def run_cycles(args: argparse.Namespace) -> int:
+    """``experiment cycles``: the cyclic-behaviour detector off vs on."""
     return _run_variants(
         args, CYCLE_VARIANTS, args.robots, "cycles", "Cyclic behaviour: detector off vs on",
         "`logicbots experiment cycles`: the netlist's cyclic-behaviour detector (40 ticks veering one way "

@@ -55,6 +55,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Check the outputs, build the run, tick it with the chosen recorders, print the summary."""
     if args.robot is not None and not args.vcd:
         raise LogicbotsError("--robot chooses the robot for --vcd; give --vcd FILE too")
     if args.render:

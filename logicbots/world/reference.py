@@ -46,6 +46,7 @@ def _prox(t: float, rng: float) -> float:
 
 
 def sense(world: "World", specs: Sequence[SensorSpec], idx: np.ndarray) -> np.ndarray:
+    """Readings (len(specs), len(idx)) by pymunk queries; the tests' oracle for ``sense_fast``."""
     from .world import CAT_BOX, CAT_ROBOT, CAT_WALL
 
     space = world.space

@@ -191,6 +191,7 @@ def save_gif(frames: Sequence[Image.Image], path: str | os.PathLike[str], fps: f
 
 
 def save_png(frame: Image.Image, path: str | os.PathLike[str]) -> None:
+    """One frame as a PNG (``--render x.png`` keeps only the last)."""
     frame.save(os.fspath(path), format="PNG")
 
 
@@ -205,6 +206,7 @@ def mp4_encoder() -> str | None:
 
 
 def save_mp4(frames: Sequence[Image.Image], path: str | os.PathLike[str], fps: float = 20) -> None:
+    """Pipe raw RGB frames to ffmpeg (H.264, yuv420p so ordinary players open it)."""
     exe = mp4_encoder()
     if exe is None:
         raise LogicbotsError(

@@ -30,6 +30,8 @@ MAX_ARENA = 100_000.0
 
 @dataclass(frozen=True)
 class Arena:
+    """The square floor, walled for robots (and for the box with ``edges: walls``)."""
+
     #: side of the square arena, robot diameters
     size: float = 40.0
     #: "open": walls keep robots in but the box can cross the edge line (the
@@ -39,6 +41,8 @@ class Arena:
 
 @dataclass(frozen=True)
 class Box:
+    """The lit box the robots push; its ground friction is what one robot cannot beat."""
+
     size: float = 5.0
     #: centre; None = the arena's centre
     position: tuple[float, float] | None = None
@@ -54,6 +58,8 @@ class Box:
 
 @dataclass(frozen=True)
 class Ambient:
+    """Background light: a level plus a smooth seeded field (``sensing.Ambient`` builds it)."""
+
     #: uniform ambient light level
     level: float = 0.2
     #: amplitude of the smooth random light field drawn from the seed
@@ -64,6 +70,8 @@ class Ambient:
 
 @dataclass(frozen=True)
 class RobotBody:
+    """Every robot's body: a 1 d disc on two wheels whose drive force is capped."""
+
     mass: float = 1.0
     #: cap on the drive force (translational top-down friction of the wheels)
     motor_force: float = 20.0
@@ -114,6 +122,8 @@ class SensorOverride:
 
 @dataclass(frozen=True)
 class Physics:
+    """How pymunk steps a tick: a fixed dt, so a run is reproducible bit for bit."""
+
     #: seconds of simulated time per tick
     dt: float = 0.1
     #: pymunk steps per tick
@@ -124,6 +134,8 @@ class Physics:
 
 @dataclass(frozen=True)
 class Stop:
+    """When a run counts as finished (before the step limit)."""
+
     #: finish when the box's centre leaves the arena
     box_off_edge: bool = True
     #: finish when the box has moved this far (diameters); None = not used
@@ -132,6 +144,8 @@ class Stop:
 
 @dataclass(frozen=True)
 class Scenario:
+    """A whole world as plain data; ``source`` names the file it came from in messages."""
+
     arena: Arena = field(default_factory=Arena)
     box: Box = field(default_factory=Box)
     ambient: Ambient = field(default_factory=Ambient)
@@ -149,10 +163,12 @@ class Scenario:
 
     @property
     def n_robots(self) -> int:
+        """Robots over all groups."""
         return sum(g.count for g in self.robots)
 
     @property
     def box_start(self) -> tuple[float, float]:
+        """The box's start centre: ``box.position``, else the arena's centre."""
         if self.box.position is not None:
             return self.box.position
         return (self.arena.size / 2, self.arena.size / 2)
@@ -177,6 +193,7 @@ class Scenario:
         return replace(self, robots=groups)
 
     def sensor_override(self, name: str) -> SensorOverride | None:
+        """The scenario's changes to the sensor called ``name``, if any."""
         for key, value in self.sensors:
             if key == name:
                 return value

@@ -62,6 +62,7 @@ class ContactSet:
 
     @classmethod
     def empty(cls) -> "ContactSet":
+        """No contacts (typed, zero-length arrays, so no caller special-cases it)."""
         return cls(np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
 
 
@@ -101,6 +102,7 @@ class Ambient:
 
     @classmethod
     def from_rng(cls, cfg: AmbientConfig, arena_size: float, rng: np.random.Generator) -> "Ambient":
+        """Draw the waves from ``rng`` (always, even at zero variation, so the rng stream stays put)."""
         angle = rng.uniform(0.0, 2 * math.pi, AMBIENT_WAVES)
         wavelength = cfg.scale * rng.uniform(0.75, 1.5, AMBIENT_WAVES)
         phases = rng.uniform(0.0, 2 * math.pi, AMBIENT_WAVES)
@@ -171,7 +173,9 @@ def proximity(t: np.ndarray, rng: np.ndarray | float) -> np.ndarray:
 # d·axis >= |d| ch.  The edge rays are the axis turned by ±half.
 
 
-def edges(ax: np.ndarray, ay: np.ndarray, ch: np.ndarray, sh: np.ndarray):
+def edges(
+    ax: np.ndarray, ay: np.ndarray, ch: np.ndarray, sh: np.ndarray
+) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
     """Unit vectors of a cone's two edge rays: axis turned by -half and by +half."""
     return (ax * ch + ay * sh, ay * ch - ax * sh), (ax * ch - ay * sh, ay * ch + ax * sh)
 
@@ -329,8 +333,7 @@ class Plan:
     """A sensor list digested into index arrays once, reused every tick."""
 
     specs: tuple[SensorSpec, ...]
-    off: np.ndarray
-    half: np.ndarray
+    off: np.ndarray  # (S,) each axis's offset from the heading, radians
     range: np.ndarray
     robot_rows: np.ndarray  # kinds that see robots
     acoustic: np.ndarray  # bool per robot row
@@ -351,6 +354,7 @@ class Plan:
 
     @classmethod
     def of(cls, specs: Sequence[SensorSpec]) -> "Plan":
+        """Digest ``specs`` (already resolved against the scenario) into the arrays above."""
         specs = tuple(specs)
         cones = [cone_of(s) for s in specs]
         kinds = [s.kind for s in specs]
@@ -365,7 +369,6 @@ class Plan:
         return cls(
             specs=specs,
             off=np.array([c[0] for c in cones]),
-            half=np.array([c[1] for c in cones]),
             range=np.array([s.range for s in specs], dtype=np.float64),
             robot_rows=robot_rows,
             acoustic=np.array([kinds[k] == "acoustic" for k in robot_rows], dtype=bool),

@@ -499,6 +499,7 @@ class World:
 
     @property
     def box_off_edge(self) -> bool:
+        """The box's centre has left the arena square (the paper's "off the edge of the world")."""
         x, y = self.box_position
         size = self.scenario.arena.size
         return not (0.0 <= x <= size and 0.0 <= y <= size)
@@ -516,6 +517,7 @@ class World:
         return (self.velocities[:, 0] * np.cos(self.headings) + self.velocities[:, 1] * np.sin(self.headings)) * self.dt
 
     def snapshot(self) -> Snapshot:
+        """This tick's state as copies, safe to keep while the world moves on."""
         return Snapshot(
             tick=self.tick,
             positions=self.positions.copy(),
