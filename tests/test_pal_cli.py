@@ -127,3 +127,22 @@ def test_verify_against_the_wrong_netlist_says_which_one_the_file_came_from(tmp_
     err = capsys.readouterr().err
     assert "MISMATCH: chip and netlist differ" in err
     assert err.endswith("(the file's notes say it was exported from 'seek_light', not 'avoid_goal_find')\n")
+
+
+def test_an_empty_format_list_is_refused(tmp_path, capsys):
+    assert main(["export-pal", NETLIST, "-o", str(tmp_path), "--format", ","]) == 1
+    assert capsys.readouterr().err == "error: no format given; choose from jedec, galasm, cupl, palasm\n"
+    assert not list(tmp_path.iterdir())
+
+
+def test_fuses_that_select_no_mode_name_the_file(tmp_path, capsys):
+    from logicbots.pal.devices import G16_AC0, G16_SYN
+
+    path = _exported_jed(tmp_path)
+    jed = read_jedec(path.read_bytes())
+    fuses = jed.fuses.copy()
+    fuses[G16_SYN] = fuses[G16_AC0] = 0
+    path.write_bytes(write_jedec(GAL16V8, fuses, "no mode", list(jed.notes)))
+    capsys.readouterr()
+    assert main(["verify-jedec", str(path), NETLIST]) == 1
+    assert capsys.readouterr().err == f"{path}:1:1: error: GAL16V8 architecture bits SYN=0 AC0=0 select no mode\n"

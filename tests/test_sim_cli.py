@@ -68,3 +68,23 @@ def test_unwritable_output_is_a_user_error(tmp_path, capsys):
     assert main(["truth-table", str(AGF), "-o", str(target)]) == 1
     err = capsys.readouterr().err
     assert err.count("error: cannot write") == 2
+
+
+def test_truth_table_too_large_is_refused_with_the_counts(capsys):
+    subsumption = AGF.parent / "subsumption.net"
+    nl = load_netlist(subsumption)
+    k = len(nl.inputs) + len(nl.rand_nets) + len(nl.dff_nets)
+    assert k > 24
+    assert main(["truth-table", str(subsumption)]) == 1
+    out = capsys.readouterr()
+    assert out.out == ""
+    assert out.err == (
+        f"{subsumption}:1:1: error: truth table of 'subsumption' needs {k} sources ({len(nl.inputs)} inputs, "
+        f"{len(nl.rand_nets)} random bits, {len(nl.dff_nets)} registers) = 2**{k} rows; "
+        "at most 24 sources can be enumerated\n"
+    )
+
+
+def test_export_blif_to_a_directory_is_a_user_error(tmp_path, capsys):
+    assert main(["export-blif", str(AGF), "-o", str(tmp_path)]) == 1
+    assert capsys.readouterr().err == f"error: cannot write '{tmp_path}': Is a directory\n"

@@ -133,7 +133,11 @@ class Chip:
 
         The pin is Q or /Q, so :meth:`register_pin` is its own inverse.
         """
-        return self.register_pin(next(c for c in self.cells if c.pin == pin), value)
+        return self.register_pin(self.cell(pin), value)
+
+    def cell(self, pin: int) -> CellConfig:
+        """The decoded configuration of the cell driving ``pin``."""
+        return self.cells[self.device.cell_pins.index(pin)]
 
     def evaluate(self, inputs: dict[int, np.ndarray], q: dict[int, np.ndarray]) -> Tick:
         """Pins and next register state for external pin values ``inputs`` and contents ``q``.

@@ -46,6 +46,8 @@ class Result:
 
 @dataclass(frozen=True)
 class Collapsed:
+    """A netlist reduced to what a chip sees: named sources and one function per result."""
+
     name: str
     source_file: str
     sources: tuple[Source, ...]
@@ -94,6 +96,7 @@ def collapse(netlist: Netlist) -> Collapsed:
 
 
 def _output_notes(netlist: Netlist) -> tuple[tuple[str, str], ...]:
+    """Output bit → the motor driver input it feeds, for the wiring sheet."""
     notes = []
     for a in netlist.actuators:
         for k, bit in enumerate(a.bits):
@@ -125,6 +128,7 @@ def _project(column: np.ndarray, k: int, keep: list[int]) -> int:
 
 
 def _source_notes(netlist: Netlist) -> dict[int, str]:
+    """Source net → what drives that chip pin (comparator, noise source, feedback)."""
     notes: dict[int, str] = {}
     sensors = {s.name: s for s in netlist.sensors}
     for spec in netlist.inputs:

@@ -62,6 +62,7 @@ class Device:
 
     @property
     def cell_pins(self) -> tuple[int, ...]:
+        """Output-cell pins in the order of :attr:`cells` (AND-array row order)."""
         return tuple(c.pin for c in self.cells)
 
 

@@ -43,6 +43,8 @@ def export_netlist(
     method: str = "auto",
 ) -> Export:
     """Fit ``netlist`` on ``device`` (default: its ``pal`` line's, else GAL16V8) and render files."""
+    if not formats:
+        raise FitError(f"no format given; choose from {', '.join(FORMATS)}")
     for f in formats:
         if f not in FORMATS:
             raise FitError(f"unknown format '{f}'{did_you_mean(f, FORMATS)}; choose from {', '.join(FORMATS)}")

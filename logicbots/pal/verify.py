@@ -96,7 +96,10 @@ def verify(
         raise JedecError(f"cannot tell the device of a {jed.qf}-fuse file; pass --device", where)
     if dev.n_fuses != jed.qf:
         raise JedecError(f"the file has QF{jed.qf}; a {dev.name} has {dev.n_fuses} fuses", where)
-    chip = Chip(dev, jed.fuses)
+    try:
+        chip = Chip(dev, jed.fuses)
+    except JedecError as err:  # fuses that configure no chip: say which file
+        raise JedecError(err.message, where) from None
     tt = truth_table(netlist)
     needed = [("output", o.name) for o in netlist.outputs] + [("register", netlist.net_names[r]) for r in netlist.dff_nets]
     for what, signal in needed:
@@ -168,8 +171,7 @@ def _compare_rows(chip: Chip, tt, expect: np.ndarray, tick, pm: PinMap):
             pin = pm.pins[reg]
             if pin not in tick.next_q:
                 return 0, f"register '{reg}': pin {pin} is not a registered cell"
-            cell = next(c for c in chip.cells if c.pin == pin)
-            after = chip.register_pin(cell, tick.next_q[pin])
+            after = chip.register_pin(chip.cell(pin), tick.next_q[pin])
             if reg in pm.inverted:
                 after = ~after
             wrong = after != expect[i]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 
-from ..fit import Fit, PinUse
+from ..fit import Fit, PinUse, Product
 
 #: Names GALasm reserves in a pin list or equation.
 RESERVED = {"NC", "GND", "VCC", "AR", "SP", "DESCRIPTION"}
@@ -69,7 +69,7 @@ def pin_uses(fit: Fit) -> list[tuple[PinUse, list[str]]]:
     return [(use, others[pin]) for pin, use in first.items()]
 
 
-def product_text(product, names: dict[int, str], and_op: str, not_op: str, true: str) -> str:
+def product_text(product: Product, names: dict[int, str], and_op: str, not_op: str, true: str) -> str:
     """One product in a tool's syntax (``true`` for the empty product)."""
     if not product:
         return true
