@@ -67,3 +67,21 @@ def test_simulate_refuses_the_scenario_with_exit_1(tmp_path, capsys, content, me
     captured = capsys.readouterr()
     assert message.replace("{dir}", str(tmp_path)) in captured.err
     assert captured.out == "" and "Traceback" not in captured.err
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("sensors: {ir: {range: 2}, ir: {range: 3}}\n", "s.yaml:1:27: error: duplicate sensor 'ir' under 'sensors'"),
+        ("sensors: {[1]: {range: 2}}\n", "s.yaml:1:11: error: 'sensors' keys must be sensor names"),
+        ("sensors: {1: {range: 2}}\n", "s.yaml:1:11: error: 'sensors' keys must be sensor names"),
+    ],
+)
+def test_sensor_overrides_are_named_once(text, message):
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, "s.yaml")
+    assert info.value.render().splitlines()[0] == message
+
+
+def test_a_quoted_sensor_name_is_a_name():
+    assert parse_scenario('sensors: {"ir": {range: 2}}\n').sensor_override("ir").range == 2.0

@@ -111,13 +111,10 @@ def _check_render_args(args: argparse.Namespace) -> None:
     if args.every is not None and args.every < 1:
         raise LogicbotsError(f"--every must be >= 1, got {args.every}")
     if suffix == ".mp4":
-        from ..world.render import mp4_encoder
+        from ..world.render import mp4_encoder, no_mp4_encoder
 
         if mp4_encoder() is None:
-            raise LogicbotsError(
-                f"cannot write '{args.render}': MP4 needs an encoder (pip install imageio-ffmpeg, "
-                "or install ffmpeg); use a .gif or .png file instead"
-            )
+            raise no_mp4_encoder(args.render)
 
 
 def _check_writable(path: str) -> None:

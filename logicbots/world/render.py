@@ -205,14 +205,19 @@ def mp4_encoder() -> str | None:
         return shutil.which("ffmpeg")
 
 
+def no_mp4_encoder(path: str | os.PathLike[str]) -> LogicbotsError:
+    """The error for an MP4 with no encoder installed (raised here, and by the CLI before a run)."""
+    return LogicbotsError(
+        f"cannot write '{os.fspath(path)}': MP4 needs an encoder (pip install imageio-ffmpeg, or "
+        "install ffmpeg); use a .gif or .png file instead"
+    )
+
+
 def save_mp4(frames: Sequence[Image.Image], path: str | os.PathLike[str], fps: float = 20) -> None:
     """Pipe raw RGB frames to ffmpeg (H.264, yuv420p so ordinary players open it)."""
     exe = mp4_encoder()
     if exe is None:
-        raise LogicbotsError(
-            f"cannot write '{os.fspath(path)}': MP4 needs an encoder (pip install imageio-ffmpeg, or "
-            "install ffmpeg); use a .gif or .png file instead"
-        )
+        raise no_mp4_encoder(path)
     if not frames:
         raise LogicbotsError("no frames to save")
     w, h = frames[0].size

@@ -412,9 +412,14 @@ def parse_scenario(text: str, path: str = "<scenario>") -> Scenario:
             "direction": r.number(-360, 360),
             "noise": r.number(0),
         }
-        return tuple(
-            (str(k.value), SensorOverride(**r.mapping(v, f"{name}.{k.value}", keys))) for k, v in node.value
-        )
+        out: dict[str, SensorOverride] = {}
+        for knode, vnode in node.value:
+            if not isinstance(knode, yaml.ScalarNode) or not isinstance(r.scalar(knode, name), str):
+                raise r.error(knode, f"'{name}' keys must be sensor names")
+            if knode.value in out:
+                raise r.error(knode, f"duplicate sensor '{knode.value}' under '{name}'")
+            out[knode.value] = SensorOverride(**r.mapping(vnode, f"{name}.{knode.value}", keys))
+        return tuple(out.items())
 
     keys = {
         "arena": sub(Arena, {"size": r.number(2, MAX_ARENA, lo_open=True), "edges": r.choice("open", "walls")}),
