@@ -135,9 +135,13 @@ def _other_netlist(pm: PinMap, netlist: Netlist) -> str:
 
 
 def _chip_sources(chip: Chip, tt, src: np.ndarray, pm: PinMap):
+    """Pin values and register contents for a block of table rows.
+
+    /OE (registered GAL16V8) and registers the table does not name are left
+    out: :meth:`Chip.evaluate` takes them as low and as power-up content.
+    """
     inputs: dict[int, np.ndarray] = {}
     q: dict[int, np.ndarray] = {}
-    lanes = src.shape[1]
     for j, (name, kind) in enumerate(zip(tt.source_names, tt.source_kinds)):
         if name not in pm.pins:
             continue  # a source the chip does not see (no output depends on it)
@@ -147,10 +151,6 @@ def _chip_sources(chip: Chip, tt, src: np.ndarray, pm: PinMap):
             q[pin] = chip.q_for_pin(pin, value)
         else:
             inputs[pin] = src[j]
-    for pin in chip.registered_pins:
-        q.setdefault(pin, np.zeros(lanes, dtype=bool))
-    if chip.device.oe_pin is not None and chip.mode == "registered":
-        inputs[chip.device.oe_pin] = np.zeros(lanes, dtype=bool)
     return inputs, q
 
 
@@ -204,8 +204,6 @@ def _sequences(chip: Chip, netlist: Netlist, pm: PinMap, seed: int, lanes: int, 
         want = ev.step(ins, rnd).outputs
         inputs = {pm.pins[n]: ins[j] for j, n in enumerate(in_names) if n in pm.pins}
         inputs.update({pm.pins[n]: rnd[j] for j, n in enumerate(rand_names) if n in pm.pins})
-        if chip.mode == "registered":
-            inputs[chip.device.oe_pin] = np.zeros(lanes, dtype=bool)
         tick = chip.evaluate(inputs, q)
         for i, o in enumerate(netlist.outputs):
             pin = pm.pins[o.name]

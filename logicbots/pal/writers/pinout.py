@@ -99,12 +99,9 @@ def write_pinout(fit: Fit, fuses: np.ndarray, jed_name: str) -> str:
 
 
 def _idle_outputs(chip: Chip, fit: Fit) -> dict[int, str]:
-    """What each unused output cell does, from a simulation with every input low."""
-    lanes = 1
-    inputs = {u.pin: np.zeros(lanes, dtype=bool) for u in fit.pins if u.role in ("input", "rand")}
-    if fit.mode == "registered":
-        inputs[fit.device.oe_pin] = np.zeros(lanes, dtype=bool)
-    tick = chip.evaluate(inputs, chip.powerup(lanes))
+    """What each unused output cell does, from a simulation with every input (and /OE) low."""
+    inputs = {u.pin: np.zeros(1, dtype=bool) for u in fit.pins if u.role in ("input", "rand")}
+    tick = chip.evaluate(inputs, chip.powerup(1))
     out = {}
     for c in fit.cells:
         if c.role != "unused":
