@@ -51,3 +51,11 @@ def test_a_failed_save_after_the_run_is_an_error_not_a_traceback(tmp_path, capsy
     captured = capsys.readouterr()
     assert f"error: cannot write {tmp_path / 'x.gif'}: No space left on device" in captured.err
     assert "Traceback" not in captured.err
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_a_trace_that_fills_the_disk_mid_run(capsys):
+    assert main(["simulate", AGF, "--steps", "40", "--seed", "1", "--trace", "/dev/full"]) == 1
+    captured = capsys.readouterr()
+    assert "error: cannot write /dev/full: No space left on device" in captured.err
+    assert captured.out == "" and "Traceback" not in captured.err

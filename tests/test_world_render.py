@@ -49,7 +49,7 @@ def test_gif_png_and_errors(tmp_path, monkeypatch):
     png = tmp_path / "last.png"
     save_animation(fr, png)
     with Image.open(png) as im:
-        assert im.format == "PNG"
+        assert im.format == "PNG" and im.convert("RGB").tobytes() == fr[-1].tobytes()  # the last frame, lossless
     monkeypatch.setattr(render, "mp4_encoder", lambda: None)
     with pytest.raises(LogicbotsError, match="MP4 needs an encoder"):
         save_animation(fr, tmp_path / "run.mp4")

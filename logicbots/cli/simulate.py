@@ -73,25 +73,32 @@ def run(args: argparse.Namespace) -> int:
     )
     callbacks = []
     film = vcd = None
-    with ExitStack() as stack:
-        if args.trace:
-            callbacks.append(TraceWriter(sim, stack.enter_context(_open(args.trace))))
-        if args.vcd:
-            vcd = VcdRecorder(sim, args.robot or 0)
-            callbacks.append(vcd)
-        if args.render:
-            every = args.every or max(1, math.ceil(sim.scenario.steps / MAX_FRAMES))
-            film = _Film(sim, every, keep_all=not args.render.lower().endswith(".png"))
-            callbacks.append(film)
-        if args.step:
-            callbacks.append(_Stepper(sim))
-        else:
-            bar = stack.enter_context(Progress(sim.scenario.steps, "simulate"))
-            callbacks.append(lambda record: bar.update(sim.world.tick))
-        try:
-            sim.run(on_tick=fan_out(callbacks))
-        except _Quit:
-            pass
+    try:  # the trace is written tick by tick: a full disk shows up mid-run
+        with ExitStack() as stack:
+            if args.trace:
+                callbacks.append(TraceWriter(sim, stack.enter_context(_open(args.trace))))
+            if args.vcd:
+                vcd = VcdRecorder(sim, args.robot or 0)
+                callbacks.append(vcd)
+            if args.render:
+                every = args.every or max(1, math.ceil(sim.scenario.steps / MAX_FRAMES))
+                film = _Film(sim, every, keep_all=not args.render.lower().endswith(".png"))
+                callbacks.append(film)
+            if args.step:
+                callbacks.append(_Stepper(sim))
+            else:
+                bar = stack.enter_context(Progress(sim.scenario.steps, "simulate"))
+                callbacks.append(lambda record: bar.update(sim.world.tick))
+            try:
+                sim.run(on_tick=fan_out(callbacks))
+            except _Quit:
+                pass
+    except BrokenPipeError:
+        raise  # the dispatcher's: output piped into head
+    except OSError as err:
+        if not args.trace:
+            raise
+        raise LogicbotsError(f"cannot write {args.trace}: {err.strerror or err}") from None
     if vcd:
         vcd.write(args.vcd)
     if film:
