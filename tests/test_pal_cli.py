@@ -146,3 +146,11 @@ def test_fuses_that_select_no_mode_name_the_file(tmp_path, capsys):
     capsys.readouterr()
     assert main(["verify-jedec", str(path), NETLIST]) == 1
     assert capsys.readouterr().err == f"{path}:1:1: error: GAL16V8 architecture bits SYN=0 AC0=0 select no mode\n"
+
+
+def test_verify_with_too_few_pins_blames_the_option(tmp_path, capsys):
+    path = _exported_jed(tmp_path)
+    capsys.readouterr()
+    assert main(["verify-jedec", str(path), NETLIST, "--pins", "ir_l=2"]) == 1
+    assert capsys.readouterr().err == (
+        f"{path}:1:1: error: output 'left.1' has no pin in --pins; give every pin with --pins NAME=PIN,...\n")

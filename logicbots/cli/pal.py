@@ -68,7 +68,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     ver.add_argument("jedec", metavar="FILE.jed")
     ver.add_argument("netlist", metavar="NETLIST")
     ver.add_argument("--device", choices=sorted(DEVICES), type=str.upper, help="device (default: from the notes / QF)")
-    ver.add_argument("--pins", metavar="NAME=PIN,...", default="", help="signal pins, when the file has no notes")
+    ver.add_argument("--pins", metavar="NAME=PIN,...", default="", help="every signal's pin, in place of the file's N PIN notes (for files without them)")
     ver.add_argument("--seed", type=int, default=0, help="seed of the random register sequences")
     ver.add_argument("--json", action="store_true", help="print one JSON object")
     ver.set_defaults(run=run_verify)
@@ -129,7 +129,7 @@ def run_verify(args: argparse.Namespace) -> int:
     netlist = _load(args.netlist)
     pm = pin_map_from_notes(jed)
     if args.pins:
-        pm = replace(pm, pins=parse_pins(args.pins))
+        pm = replace(pm, pins=parse_pins(args.pins), origin="--pins")
     verdict = verify(jed, netlist, pm, args.device, seed=args.seed)
     if args.json:
         print(json.dumps({"ok": verdict.ok, "checked": verdict.checked, "message": verdict.message}))

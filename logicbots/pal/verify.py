@@ -40,6 +40,8 @@ class PinMap:
     device: str | None
     #: The netlist the file was exported from (its ``N NETLIST`` note), named in a mismatch.
     netlist: str | None = None
+    #: Where ``pins`` came from, for the error when a signal has none.
+    origin: str = "the JEDEC notes"
 
 
 @dataclass(frozen=True)
@@ -104,7 +106,7 @@ def verify(
     needed = [("output", o.name) for o in netlist.outputs] + [("register", netlist.net_names[r]) for r in netlist.dff_nets]
     for what, signal in needed:
         if signal not in pm.pins:
-            raise JedecError(f"{what} '{signal}' has no pin in the JEDEC notes; "
+            raise JedecError(f"{what} '{signal}' has no pin in {pm.origin}; "
                              f"give every pin with --pins NAME=PIN,...", where)
     cols = tt.columns()
     checked = 0
