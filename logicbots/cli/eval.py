@@ -69,6 +69,7 @@ def _output(path: str | None) -> Iterator[IO[str]]:
 
 
 def run_truth_table(args: argparse.Namespace) -> int:
+    """Enumerate first, so a refused table leaves no half-written output file."""
     from ..sim.truthtable import truth_table, write_table
 
     table = truth_table(_load(args.netlist))
@@ -78,6 +79,7 @@ def run_truth_table(args: argparse.Namespace) -> int:
 
 
 def run_export_blif(args: argparse.Namespace) -> int:
+    """Render the whole BLIF before opening the output, so an error leaves no partial file."""
     from ..export.blif import write_blif
 
     text = write_blif(_load(args.netlist))

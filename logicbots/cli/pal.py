@@ -81,6 +81,7 @@ def _load(path: str):
 
 
 def run_export(args: argparse.Namespace) -> int:
+    """Fit, render, then write: nothing is written when the design is refused."""
     path = args.netlist or str(DEFAULT_NETLIST)
     out = Path(args.output) if args.output else (DEFAULT_OUT if args.netlist is None else Path("."))
     netlist = _load(path)
@@ -120,6 +121,7 @@ def run_export(args: argparse.Namespace) -> int:
 
 
 def run_verify(args: argparse.Namespace) -> int:
+    """Exit 0 when chip and netlist agree, 1 with the counterexample when not."""
     path = Path(args.jedec)
     try:
         data = path.read_bytes()

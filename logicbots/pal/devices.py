@@ -47,10 +47,12 @@ class Device:
 
     @property
     def gnd_pin(self) -> int:
+        """GND is the last pin of the first row on every DIP PAL/GAL (10 or 12)."""
         return self.n_pins // 2
 
     @property
     def vcc_pin(self) -> int:
+        """VCC is the highest-numbered pin (20 or 24)."""
         return self.n_pins
 
     def cell(self, pin: int) -> Cell:

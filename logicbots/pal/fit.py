@@ -81,12 +81,14 @@ class Fit:
     explain: tuple[str, ...]
 
     def pin_of(self, signal: str) -> int:
+        """The pin carrying a netlist signal (KeyError for one with no pin)."""
         for p in self.pins:
             if p.signal == signal:
                 return p.pin
         raise KeyError(signal)
 
     def cell(self, pin: int) -> CellFit:
+        """The configuration of the output cell on ``pin``."""
         for c in self.cells:
             if c.pin == pin:
                 return c
