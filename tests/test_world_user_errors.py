@@ -85,3 +85,22 @@ def test_sensor_overrides_are_named_once(text, message):
 
 def test_a_quoted_sensor_name_is_a_name():
     assert parse_scenario('sensors: {"ir": {range: 2}}\n').sensor_override("ir").range == 2.0
+
+
+@pytest.mark.parametrize(
+    ("poses", "message"),
+    [
+        ("[[5, 5, 0], [5.5, 5.5, 0]]", "robot group 0: start pose (5.5, 5.5) overlaps the robot at (5, 5)"),
+        ("[[20, 17.2, 90]]", "robot group 0: start pose (20, 17.2) overlaps the box"),
+    ],
+)
+def test_start_poses_must_not_overlap(poses, message):
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(f"robots:\n  - poses: {poses}\n", "s.yaml")
+    assert info.value.render().splitlines()[0] == f"s.yaml:2:3: error: {message}"
+
+
+def test_start_poses_may_touch():
+    # Robots side by side (1 d apart) and one touching the box's face (box half-side 2.5 + radius 0.5).
+    s = parse_scenario("robots:\n  - poses: [[5, 5, 0], [6, 5, 0], [20, 17, 90]]\n")
+    assert s.n_robots == 3

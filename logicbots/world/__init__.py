@@ -71,8 +71,11 @@ Scenario file reference (YAML; every key optional; lengths in robot diameters)
     steps: 1000           # step limit
     stop: {box_off_edge: true, box_displacement: null}
 
-Unknown keys, wrong types and out-of-range values are refused:
-``scenario.yaml:4:3: error: unknown key 'bogus_key' under 'box'``.
+Unknown keys, repeated keys, wrong types and out-of-range values are
+refused, and so are a box or start poses outside the arena and start poses
+overlapping the box or each other:
+``scenario.yaml:4:3: error: unknown key 'bogus_key' under 'box'``.  An empty
+file is the default scenario (every key is optional).
 
 Sensors are documented in :mod:`logicbots.world.sensing`; the physics in
 :mod:`logicbots.world.world`.

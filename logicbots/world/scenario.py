@@ -22,6 +22,8 @@ import yaml
 from ..errors import ScenarioError, SourceLoc, did_you_mean
 
 
+#: Start poses may touch (the box, or another robot) to this depth, diameters.
+OVERLAP_SLACK = 1e-6
 #: Largest arena side a scenario may ask for, diameters: far above any
 #: population the world is measured at (10,000 robots take 400 d), and small
 #: enough that a 0.1 d step still moves a body's float coordinates.
@@ -491,6 +493,24 @@ def _check_geometry(s: Scenario, r: _Reader, root: yaml.Node) -> None:
                 raise r.error(
                     node_of("robots"), f"robot group {k}: start pose ({x:g}, {y:g}) is outside the {size:g} d arena"
                 )
+    # Fixed poses must not overlap the box or each other: pymunk would shove
+    # them apart on the first step, a kick the user never asked for.
+    ca, sa = math.cos(math.radians(s.box.angle)), math.sin(math.radians(s.box.angle))
+    placed: dict[tuple[int, int], list[tuple[float, float]]] = {}  # by 1 d cell: neighbours only
+    for k, g in enumerate(s.robots):
+        for x, y, _ in g.poses or ():
+            dx, dy = x - bx, y - by
+            ox, oy = abs(ca * dx + sa * dy) - half, abs(ca * dy - sa * dx) - half
+            if math.hypot(max(ox, 0.0), max(oy, 0.0)) < 0.5 - OVERLAP_SLACK:
+                raise r.error(node_of("robots"), f"robot group {k}: start pose ({x:g}, {y:g}) overlaps the box")
+            cx, cy = int(x), int(y)
+            for px, py in (p for i in (-1, 0, 1) for j in (-1, 0, 1) for p in placed.get((cx + i, cy + j), ())):
+                if math.hypot(x - px, y - py) < 1.0 - OVERLAP_SLACK:
+                    raise r.error(
+                        node_of("robots"),
+                        f"robot group {k}: start pose ({x:g}, {y:g}) overlaps the robot at ({px:g}, {py:g})",
+                    )
+            placed.setdefault((cx, cy), []).append((x, y))
     if s.stop.box_off_edge and s.arena.edges == "walls" and s.stop.box_displacement is None:
         raise r.error(
             node_of("arena", "edges"),
