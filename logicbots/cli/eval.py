@@ -13,6 +13,7 @@ from contextlib import contextmanager
 from typing import IO, Iterator
 
 from ..errors import LogicbotsError
+from ..lang import load_netlist
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -45,12 +46,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     bl.set_defaults(run=run_export_blif)
 
 
-def _load(path: str):
-    from ..lang import load_netlist
-
-    return load_netlist(path)
-
-
 @contextmanager
 def _output(path: str | None) -> Iterator[IO[str]]:
     """stdout for None or ``-``, else the file opened for writing; OSError → a clean error.
@@ -72,7 +67,7 @@ def run_truth_table(args: argparse.Namespace) -> int:
     """Enumerate first, so a refused table leaves no half-written output file."""
     from ..sim.truthtable import truth_table, write_table
 
-    table = truth_table(_load(args.netlist))
+    table = truth_table(load_netlist(args.netlist))
     with _output(args.output) as out:
         write_table(table, out, args.format)
     return 0
@@ -82,7 +77,7 @@ def run_export_blif(args: argparse.Namespace) -> int:
     """Render the whole BLIF before opening the output, so an error leaves no partial file."""
     from ..export.blif import write_blif
 
-    text = write_blif(_load(args.netlist))
+    text = write_blif(load_netlist(args.netlist))
     with _output(args.output) as out:
         out.write(text)
     return 0

@@ -15,6 +15,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..errors import JedecError, LogicbotsError, SourceLoc
+from ..lang import load_netlist
 from ..pal.devices import DEVICES
 from ..pal.export import FORMATS, export_netlist
 from ..pal.fit import parse_pins
@@ -74,17 +75,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     ver.set_defaults(run=run_verify)
 
 
-def _load(path: str):
-    from ..lang import load_netlist
-
-    return load_netlist(path)
-
-
 def run_export(args: argparse.Namespace) -> int:
     """Fit, render, then write: nothing is written when the design is refused."""
     path = args.netlist or str(DEFAULT_NETLIST)
     out = Path(args.output) if args.output else (DEFAULT_OUT if args.netlist is None else Path("."))
-    netlist = _load(path)
+    netlist = load_netlist(path)
     formats = tuple(f.strip() for f in args.format.split(",") if f.strip())
     result = export_netlist(netlist, args.device, formats, parse_pins(args.pins), args.method)
     try:
@@ -128,7 +123,7 @@ def run_verify(args: argparse.Namespace) -> int:
     except OSError as err:
         raise JedecError(err.strerror or "cannot read the file", SourceLoc(str(path), 1)) from None
     jed = read_jedec(data, str(path))
-    netlist = _load(args.netlist)
+    netlist = load_netlist(args.netlist)
     pm = pin_map_from_notes(jed)
     if args.pins:
         pm = replace(pm, pins=parse_pins(args.pins), origin="--pins")
