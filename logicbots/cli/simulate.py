@@ -71,6 +71,18 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         vcd_robot=(args.robot or 0) if args.vcd else None,
     )
+    vcd, film = _run_recorded(args, sim)
+    if vcd:
+        vcd.write(args.vcd)
+    if film:
+        film.save(args.render, args.fps)
+    summary = sim.summary(seed)
+    print(json.dumps(summary.as_dict()) if args.json else describe(summary))
+    return 0
+
+
+def _run_recorded(args: argparse.Namespace, sim: Simulation) -> tuple[VcdRecorder | None, _Film | None]:
+    """Tick the run with what the options ask for: trace, VCD capture, frames, --step or a progress bar."""
     callbacks = []
     film = vcd = None
     try:  # the trace is written tick by tick: a full disk shows up mid-run
@@ -99,13 +111,7 @@ def run(args: argparse.Namespace) -> int:
         if not args.trace:
             raise
         raise LogicbotsError(f"cannot write {args.trace}: {err.strerror or err}") from None
-    if vcd:
-        vcd.write(args.vcd)
-    if film:
-        film.save(args.render, args.fps)
-    summary = sim.summary(seed)
-    print(json.dumps(summary.as_dict()) if args.json else describe(summary))
-    return 0
+    return vcd, film
 
 
 def _check_render_args(args: argparse.Namespace) -> None:

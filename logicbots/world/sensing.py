@@ -46,6 +46,9 @@ from .scenario import Scenario
 RADIUS = 0.5
 OBSTACLE_KINDS = frozenset({"infrared", "sonar"})
 ROBOT_KINDS = frozenset({"infrared", "sonar", "robot", "acoustic"})
+#: Every kind this world can read (its own list, not ``ir.SENSOR_KINDS``: a
+#: kind the language gains is refused here until the world implements it).
+WORLD_KINDS = ROBOT_KINDS | {"light", "switch", "motion"}
 #: Default backward-speed threshold of the progress switch, diameters per tick.
 BACK_THRESHOLD = 0.01
 #: Number of plane waves in the ambient light field.
@@ -136,7 +139,7 @@ def resolve_specs(specs: Sequence[SensorSpec], scenario: Scenario) -> tuple[Sens
     """Apply the scenario's per-name sensor overrides (range, fov, direction, noise)."""
     out = []
     for spec in specs:
-        if spec.kind not in ("infrared", "light", "sonar", "acoustic", "switch", "robot", "motion"):
+        if spec.kind not in WORLD_KINDS:
             raise NetlistError(f"sensor '{spec.name}': the world has no '{spec.kind}' sensor", spec.loc)
         o = scenario.sensor_override(spec.name)
         if o is not None:
