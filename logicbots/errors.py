@@ -33,11 +33,17 @@ class SourceLoc:
         return f"{self.file}:{self.line}:{self.col}"
 
     def excerpt(self) -> str:
-        """The source line and a caret under the column (empty without text)."""
+        """The source line and a caret under the column (empty without text).
+
+        Tabs before the column are copied under the line, so the caret lines
+        up however wide the terminal shows a tab.
+        """
         if not self.text:
             return ""
         gutter = f"{self.line:>5} | "
-        caret = " " * (len(gutter) - 2) + "| " + " " * (self.col - 1) + "^"
+        pad = "".join("\t" if c == "\t" else " " for c in self.text[: self.col - 1])
+        pad += " " * (self.col - 1 - len(pad))  # a column past the end of the text
+        caret = " " * (len(gutter) - 2) + "| " + pad + "^"
         return f"{gutter}{self.text.rstrip()}\n{caret}"
 
 

@@ -126,3 +126,34 @@ def test_missing_directory_and_binary_files_exit_1(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.startswith(f"{path}:1:1: error: {message}")
         assert "Traceback" not in err
+
+
+#: Every command that reads a netlist, with an output path where it takes one.
+READERS = [
+    ["check"], ["lower"], ["truth-table", "-o", "{tmp}/t.csv"],
+    ["export-blif", "-o", "{tmp}/t.blif"], ["export-pal", "-o", "{tmp}/pal"],
+]
+
+
+@pytest.mark.parametrize("command", READERS, ids=lambda c: c[0])
+@pytest.mark.parametrize(
+    "body, first_line",
+    [
+        # A 100,000-operand OR made the compiled evaluator's compile() raise RecursionError.
+        (
+            "wire a = " + " | ".join(["s"] * 100_000) + "\nmotor left = a ? fast : stop\n",
+            "3:12: error: '|' has 100000 operands; one gate takes at most 1000 (split it across wires)",
+        ),
+        # A 5,000-digit counter limit made int() raise ValueError.
+        ("counter c @tick : count s, limit " + "9" * 5000 + "\n", "3:34: error: number too large: 99999999999999999999..."),
+    ],
+    ids=["fan-in", "digits"],
+)
+def test_hostile_netlist_exits_1_located_from_every_reader(tmp_path, capsys, command, body, first_line):
+    path = tmp_path / "hostile.net"
+    path.write_text("robot h\nsensor s = switch(ahead) > 0.5\n" + body + "motor right = fast\n")
+    argv = [arg.format(tmp=tmp_path) for arg in command]
+    assert main([argv[0], str(path), *argv[1:]]) == 1  # any other exception fails the test
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.splitlines()[0] == f"{path}:{first_line}"

@@ -8,6 +8,7 @@ import pytest
 
 from logicbots.errors import NetlistError
 from logicbots.lang import MAX_NETLIST_BYTES, load_netlist, parse_netlist
+from logicbots.lang.parser import MAX_FANIN
 
 
 def error_of(text: str) -> NetlistError:
@@ -159,6 +160,29 @@ S = "robot r\nsensor s = switch(ahead) > 0.5\n"
             "robot r\nwire a = " + "(" * 150 + "1" + ")" * 150 + "\n",
             "bad.net:2:110: error: expression nested more than 100 deep",
         ),
+        ("robot r\nsensor s = light(left) > nan\n", "bad.net:2:26: error: expected a threshold (a number, or '(cond ? t1 : t2)'), got 'nan'"),
+        ("robot r\nwire a = random(2)\n", "bad.net:2:17: error: random(p): p must be in [0, 1]"),
+        ("robot r\ncounter c @tick : count 1, limit 1000000000\n", "bad.net:2:34: error: counter limit must be between 1 and 65535"),
+        # int() refuses more than 4,300 digits: this was a ValueError traceback.
+        (
+            "robot r\ncounter c @tick : count 1, limit " + "9" * 5000 + "\n",
+            "bad.net:2:34: error: number too large: 99999999999999999999...",
+        ),
+        (S + "pal GAL16V8 pins s=" + "9" * 5000 + "\n", "bad.net:3:20: error: number too large: 99999999999999999999..."),
+        ("robot r\nsensor s = light(" + "9" * 400 + ")\n", "bad.net:2:18: error: number too large: 99999999999999999999..."),
+        (S + "pal GAL16V8 pins s=0\n", "bad.net:3:18: error: pin 0 is not a pin number"),
+        # Other scripts' digits are not numbers (float('\u0663') would read 3).
+        ("robot r\nsensor s = light(left) > \u0663\n", "bad.net:2:26: error: unexpected character '\u0663'"),
+        (S + "pal GAL16V8 pins s=\u0662\n", "bad.net:3:20: error: unexpected character '\u0662'"),
+        ("robot r\nwire caf\u00e9 = 1\n", "bad.net:2:9: error: unexpected character '\u00e9'"),
+        # A gate wider than MAX_FANIN: the compiled evaluator's compile() overflowed.
+        (S + "wire a = " + " | ".join(["s"] * 100_000) + "\n", "bad.net:3:12: error: '|' has 100000 operands; one gate takes at most 1000 (split it across wires)"),
+        (S + "wire a = nor(" + ", ".join(["s"] * 1001) + ")\n", "bad.net:3:10: error: 'nor' has 1001 operands; one gate takes at most 1000 (split it across wires)"),
+        (
+            "robot r\nbehavior b\n active = 1\nend\nsuppress d : " + " > ".join(["b"] * 1001) + "\n",
+            "bad.net:5:1: error: suppress 'd' has 1001 operands; one gate takes at most 1000 (split it across wires)",
+        ),
+        ("robot r\r\nsensor s = switch(ahead) > 0.5\r\nwire a = s & q\r\n", "bad.net:3:14: error: unknown signal 'q'"),
     ],
 )
 def test_error_place_and_message(text, first_line):
@@ -175,6 +199,25 @@ def test_error_render_has_source_line_caret_and_note():
         "    2 | wire a = 1\n"
         "      | ^"
     )
+
+
+def test_gate_of_exactly_max_fanin_operands_is_one_gate():
+    n = parse_netlist(S + "wire a = " + " & ".join(["s"] * MAX_FANIN) + "\noutput o = a\n", "ok.net")
+    assert len(n.cells[n.net("a")].args) == MAX_FANIN
+
+
+def test_crlf_excerpt_drops_the_carriage_return():
+    err = error_of("robot r\r\nwire a = q\r\n")
+    assert err.render().splitlines()[1:] == ["    2 | wire a = q", "      |          ^"]
+
+
+def test_caret_under_a_tab_indented_column_keeps_the_tabs():
+    err = error_of("robot r\n\twire a =\tq\n")
+    assert err.render().splitlines() == [
+        "bad.net:2:11: error: unknown signal 'q'",
+        "    2 | \twire a =\tq",
+        "      | \t        \t^",
+    ]
 
 
 def test_combinational_loop_lists_every_member_with_its_line():

@@ -67,10 +67,6 @@ class Def:
 
 
 _OPS = {"&": Op.AND, "|": Op.OR, "^": Op.XOR}
-_FUNCS = {
-    "buf": Op.BUF, "not": Op.NOT, "and": Op.AND, "or": Op.OR, "xor": Op.XOR,
-    "nand": Op.NAND, "nor": Op.NOR, "xnor": Op.XNOR,
-}
 _GROUPS = ("behavior", "suppress", "inhibit")
 
 
@@ -380,7 +376,7 @@ class _Elaborator:
             if e.func == "mux":
                 return self.mux(*e.args, e.loc)
             args = [self.net(self.bit(self.elab(x), x, f"an input of '{e.func}'"), x.loc) for x in e.args]
-            return (self.b.add(_FUNCS[e.func], args, None, e.loc),)
+            return (self.b.add(Op(e.func), args, None, e.loc),)  # gate forms are IR op names
         if isinstance(e, ast.Concat):
             out: list = []
             for x in e.items:

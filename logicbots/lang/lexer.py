@@ -16,12 +16,14 @@ from dataclasses import dataclass
 from ..errors import NetlistError, SourceLoc
 
 #: Token kinds: NAME, NUMBER, OP (one of the punctuation strings below), NEWLINE, EOF.
+#: Digits are ASCII ``[0-9]``, not ``\d``: ``\d`` also matches other scripts'
+#: digits (``٣``), which ``float``/``int`` would silently read as numbers.
 _TOKEN = re.compile(
     r"""
     (?P<space>[ \t\f\r]+)
   | (?P<comment>\#[^\n]*)
   | (?P<newline>\n)
-  | (?P<number>(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?)
+  | (?P<number>(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)
   | (?P<name>(?:[A-Za-z_][A-Za-z0-9_]*|\$[A-Za-z0-9_]+)(?:\.[A-Za-z0-9_]+)*)
   | (?P<op>[&|^~?:()\[\],=<>@-])
     """,

@@ -3,8 +3,9 @@
 One statement a line.  Expression precedence, loosest first:
 ``?:`` (right-associative), ``|``, ``^``, ``&``, ``~``, then primaries
 (names, ``0``/``1``, motor words, ``(…)``, ``[…]``, function forms and
-sensor comparisons ``photo > 0.4``).  Nesting is capped so hostile input
-gets a NetlistError, never a RecursionError.
+sensor comparisons ``photo > 0.4``).  Nesting depth and gate fan-in are
+capped so hostile input gets a NetlistError, never a RecursionError here or
+in a back end that turns a gate into one Python expression.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import math
 
 from ..errors import NetlistError, SourceLoc, did_you_mean
-from ..ir import ACTUATOR_KINDS, SENSOR_KINDS
+from ..ir import ACTUATOR_KINDS, ARITY, GATE_OPS, SENSOR_KINDS
 from . import ast
 from .lexer import Token, tokenize
 
@@ -23,17 +24,21 @@ STATEMENT_WORDS = (
 )
 #: Motor command words and their 2-bit codes (ir.MOTOR_COMMANDS).
 MOTOR_WORDS = {"stop": 0, "slow": 1, "fast": 2, "forward": 2, "reverse": 3}
-#: Gate function forms: name → (min args, max args or None).
-GATE_FUNCS = {
-    "buf": (1, 1), "not": (1, 1), "and": (2, None), "or": (2, None), "xor": (2, None),
-    "nand": (2, None), "nor": (2, None), "xnor": (2, None), "mux": (3, 3),
-}
+#: Gate function forms, one per IR gate op: name → (min args, max args or None).
+GATE_FUNCS = {op.value: arity for op, arity in ARITY.items() if op in GATE_OPS}
 OTHER_WORDS = ("random", "init", "by", "pins", "count", "reset", "limit", "wrap")
 RESERVED = frozenset((*STATEMENT_WORDS, *MOTOR_WORDS, *GATE_FUNCS, *OTHER_WORDS))
 #: Sensor direction words, in degrees (positive = left, counter-clockwise).
 DIRECTIONS = {"ahead": 0.0, "left": 90.0, "right": -90.0, "back": 180.0}
 SENSOR_KEYS = ("fov", "range", "noise", "threshold")
 MAX_DEPTH = 100
+#: Most operands one gate may take (``a | b | …``, ``or(…)``, a suppress
+#: chain).  A robot's gates are a few inputs wide; the compiled evaluator
+#: turns a gate into one Python expression, and CPython's compiler overflows
+#: its stack somewhere past 2,000 operands.
+MAX_FANIN = 1000
+#: Longest number text shown in an error message (the rest is elided).
+_SHOWN = 20
 
 
 def parse(text: str, filename: str = "<string>") -> ast.Program:
@@ -98,7 +103,7 @@ class _Parser:
             raise self.error(f"expected {what}, got {self.tok}")
         value = sign * float(self.tok.text)
         if not math.isfinite(value):
-            raise self.error(f"number too large: {self.tok.text}")
+            raise self.error(f"number too large: {_shown(self.tok.text)}")
         self.next()
         return value, loc
 
@@ -106,6 +111,8 @@ class _Parser:
         t = self.tok
         if t.kind != "NUMBER" or not t.text.isdigit():
             raise self.error(f"expected {what} (a whole number), got {t}")
+        if len(t.text) > _SHOWN:  # int() refuses over 4,300 digits; no pin or limit is near this
+            raise self.error(f"number too large: {_shown(t.text)}")
         self.next()
         return int(t.text), t.loc
 
@@ -182,7 +189,7 @@ class _Parser:
             else:
                 key = self.tok
                 if key.kind != "NAME" or key.text not in SENSOR_KEYS:
-                            raise self.error(
+                    raise self.error(
                         f"unknown sensor setting {key}{did_you_mean(key.text, SENSOR_KEYS)}"
                         f"; settings are {', '.join(SENSOR_KEYS)}"
                     )
@@ -224,7 +231,7 @@ class _Parser:
         t = self.tok
         if t.kind == "NAME":
             if t.text not in DIRECTIONS:
-                    raise self.error(
+                raise self.error(
                     f"unknown direction {t}{did_you_mean(t.text, DIRECTIONS)}; use "
                     "ahead, back, left [deg], right [deg] or degrees (positive = left)"
                 )
@@ -342,6 +349,7 @@ class _Parser:
             raise NetlistError(
                 f"suppress '{name.text}' needs at least 2 behaviours (A > B), got 1", loc
             )
+        _fanin(f"suppress '{name.text}'", len(members), loc)
         self.end_of_line("the suppressor chain")
         return ast.Suppress(name.text, tuple(members), loc)
 
@@ -404,10 +412,7 @@ class _Parser:
             self.enter()
             self.next()
             self.next()
-            children = [self.aln_tree()]
-            while self.at(","):
-                self.next()
-                children.append(self.aln_tree())
+            children = self.comma_list(self.aln_tree)
             self.expect(")", "after the ALN node's children")
             self.depth -= 1
             if len(children) != 2:
@@ -417,6 +422,14 @@ class _Parser:
             return ast.AlnNode(t.text, children[0], children[1], t.loc)
         leaf = self.name("an ALN node (and/or/left/right) or leaf", dotted=True)
         return ast.AlnLeaf(leaf.text, False, leaf.loc)
+
+    def comma_list(self, item) -> list:
+        """``item (, item)*``: call arguments, ``[…]`` words, ALN children."""
+        items = [item()]
+        while self.at(","):
+            self.next()
+            items.append(item())
+        return items
 
     # ------------------------------------------------------------ expressions
     def enter(self) -> None:
@@ -445,6 +458,7 @@ class _Parser:
         while self.at(op):
             self.next()
             args.append(sub())
+        _fanin(f"'{op}'", len(args), loc)
         return ast.NAry(op, tuple(args), loc)
 
     def xor_expr(self) -> ast.Expr:
@@ -479,10 +493,7 @@ class _Parser:
             return e
         if self.at("["):
             self.next()
-            items = [self.expr()]
-            while self.at(","):
-                self.next()
-                items.append(self.expr())
+            items = self.comma_list(self.expr)
             self.expect("]", "to close '['")
             return ast.Concat(tuple(items), t.loc)
         if t.kind != "NAME":
@@ -508,7 +519,6 @@ class _Parser:
                 f"unknown function '{f.text}'{did_you_mean(f.text, [*GATE_FUNCS, 'random'])}",
                 f.loc,
             )
-        args: list[ast.Expr] = []
         kwargs: list[tuple[str, float, SourceLoc]] = []
         if f.text == "random":
             if not self.at(")"):
@@ -522,11 +532,7 @@ class _Parser:
             self.expect(")", "to close 'random('")
             return ast.Call(f.text, (), tuple(kwargs), f.loc)
         self.enter()
-        if not self.at(")"):
-            args.append(self.expr())
-            while self.at(","):
-                self.next()
-                args.append(self.expr())
+        args = [] if self.at(")") else self.comma_list(self.expr)
         self.expect(")", f"to close '{f.text}('")
         self.depth -= 1
         lo, hi = GATE_FUNCS[f.text]
@@ -534,6 +540,7 @@ class _Parser:
             want = f"{lo}" if lo == hi else f"at least {lo}"
             noun = "input" if want == "1" else "inputs"
             raise NetlistError(f"'{f.text}' takes {want} {noun}, got {len(args)}", f.loc)
+        _fanin(f"'{f.text}'", len(args), f.loc)
         return ast.Call(f.text, tuple(args), (), f.loc)
 
     def threshold(self) -> ast.Threshold:
@@ -563,3 +570,15 @@ class _Parser:
         self.expect(":", "in a threshold choice 'cond ? t1 : t2'")
         b = self.threshold_branch()
         return ast.ThrChoice(cond, a, b, q.loc)
+
+
+def _shown(number: str) -> str:
+    """A number's text for a message, elided past :data:`_SHOWN` characters."""
+    return number if len(number) <= _SHOWN else number[:_SHOWN] + "..."
+
+
+def _fanin(what: str, n: int, loc: SourceLoc) -> None:
+    if n > MAX_FANIN:
+        raise NetlistError(
+            f"{what} has {n} operands; one gate takes at most {MAX_FANIN} "
+            "(split it across wires)", loc)
