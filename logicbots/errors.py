@@ -99,6 +99,7 @@ class Warning_:
     loc: SourceLoc | None = None
 
     def render(self) -> str:
+        """``file:line:col: warning: …`` and the excerpt, as errors print."""
         return _render("warning", self.message, self.loc, ())
 
 

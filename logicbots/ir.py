@@ -59,6 +59,8 @@ MOTOR_COMMANDS = {0: "stop", 1: "slow forward", 2: "fast forward", 3: "reverse"}
 
 
 class Op(str, enum.Enum):
+    """A cell's operation; the value is the name the ``.net`` language and ``lower`` print."""
+
     CONST = "const"
     INPUT = "input"
     RAND = "rand"
@@ -100,6 +102,8 @@ GATE_OPS = frozenset(ARITY) - SOURCE_OPS
 
 @dataclass(frozen=True)
 class Cell:
+    """The driver of one net: ``op`` over the nets ``args`` (see the op table above)."""
+
     op: Op
     args: tuple[int, ...] = ()
     param: float | int | None = None
@@ -233,6 +237,7 @@ class Netlist:
         return len(self.cells)
 
     def nets_of(self, op: Op) -> tuple[int, ...]:
+        """Every net driven by an ``op`` cell, in net order."""
         return tuple(i for i, c in enumerate(self.cells) if c.op is op)
 
     @property
@@ -260,6 +265,7 @@ class Netlist:
             raise KeyError(name) from None
 
     def output(self, name: str) -> int:
+        """The net of a named output bit (KeyError if there is none)."""
         for o in self.outputs:
             if o.name == name:
                 return o.net
@@ -308,6 +314,7 @@ class NetlistBuilder:
         self.cells[net] = Cell(cell.op, tuple(args), cell.param, cell.loc)
 
     def rename(self, net: int, name: str) -> None:
+        """Name a net after it is made (a wire's top cell takes the wire's name)."""
         self.net_names[net] = name
 
     def add_input(
@@ -318,6 +325,7 @@ class NetlistBuilder:
         threshold: float,
         loc: SourceLoc | None = None,
     ) -> int:
+        """Add an INPUT cell and its thresholder together, so neither exists alone."""
         net = self.add(Op.INPUT, (), None, loc, name)
         self.inputs.append(InputSpec(net, name, sensor, compare, float(threshold), loc))
         return net

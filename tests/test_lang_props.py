@@ -207,6 +207,7 @@ TOKENS = [
     "infrared(left 30, fov=30, range=1.5)", "switch(back)", "light(", "random(p=0.5)", "and(",
     "nand(", "mux(", "a", "b", "a.active", "drive.left", "drive", "x.1", "$3", "count", "limit",
     "reset", "wrap", "by", "init", "\n", "\n", "#", "%", "\x00", "é", "\t",
+    "9" * 5000, "1e999", "\u0663", "\r\n",
 ]
 
 
@@ -216,8 +217,8 @@ def test_random_token_soup_raises_only_netlist_errors(tokens):
     for text in (" ".join(tokens), "robot r\n" + " ".join(tokens)):
         try:
             parse_netlist(text, "soup.net", warn=lambda w: None)
-        except NetlistError:
-            pass
+        except NetlistError as err:
+            assert err.render().startswith("soup.net:"), err.render()  # located
 
 
 @settings(max_examples=200, deadline=None)
@@ -225,8 +226,8 @@ def test_random_token_soup_raises_only_netlist_errors(tokens):
 def test_random_text_raises_only_netlist_errors(text):
     try:
         parse_netlist(text, "noise.net")
-    except NetlistError:
-        pass
+    except NetlistError as err:
+        assert err.render().startswith("noise.net:"), err.render()  # located
 
 
 AGF_TEXT = (Path(__file__).resolve().parent.parent / "netlists" / "avoid_goal_find.net").read_text()

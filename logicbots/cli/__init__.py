@@ -21,6 +21,7 @@ COMMAND_MODULES: tuple[str, ...] = ("lang", "simulate", "eval", "bench", "pal", 
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The whole command line, every module's subcommands registered."""
     parser = argparse.ArgumentParser(
         prog="logicbots",
         description=(
@@ -37,6 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; returns the exit status (1 for a user error, printed located)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -13,10 +13,11 @@ import json
 import sys
 
 from ..errors import Warning_
-from ..ir import Netlist, Op
+from ..ir import GATE_OPS, Netlist
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``check`` and ``lower`` to the ``logicbots`` command."""
     check = sub.add_parser(
         "check",
         help="parse and check a netlist, print a summary",
@@ -48,9 +49,9 @@ def _warn(w: Warning_) -> None:
     print(w.render(), file=sys.stderr)
 
 
-def summary(netlist: Netlist) -> dict:
+def summary(netlist: Netlist) -> dict[str, object]:
     """The facts ``check`` reports, as plain data."""
-    gates = sum(1 for c in netlist.cells if c.op not in (Op.INPUT, Op.RAND, Op.DFF, Op.CONST))
+    gates = sum(1 for c in netlist.cells if c.op in GATE_OPS)
     return {
         "robot": netlist.name,
         "source": netlist.source,

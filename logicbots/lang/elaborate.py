@@ -62,7 +62,6 @@ class Def:
     loc: SourceLoc
     value: tuple | None = None
     ports: dict = field(default_factory=dict)  # groups: port name → Def or Value
-    done: bool = False
     signal: int | None = None  # inhibitors: the inhibiting net
 
 
@@ -490,10 +489,8 @@ class _Elaborator:
         return d
 
     def port_values(self, d: Def) -> dict[str, Value]:
-        out = {}
-        for k, v in d.ports.items():
-            out[k] = v.value if isinstance(v, Def) else v
-        return out
+        """A group's ports as values (a port may still be held as its Def)."""
+        return {k: v.value if isinstance(v, Def) else v for k, v in d.ports.items()}
 
     def suppress(self, d: Def) -> None:
         node: ast.Suppress = d.node
@@ -530,24 +527,24 @@ class _Elaborator:
         node: ast.Inhibit = d.node
         target = self.member(node.target)
         shape = {port: len(value) for port, value in self.port_values(target).items()}
-        if self.adopt(d, shape):
-            d.signal = self.net(self.bit(self.elab(node.signal), node.signal, "the inhibiting signal"), node.signal.loc)
+        lowered = self.adopt(d, shape)
+        d.signal = self.net(self.inhibiting_bit(node.signal), node.signal.loc)
+        if lowered:
             return
-        if isinstance(node.signal, ast.Name):
-            sd, rest = self.lookup(node.signal.name, node.signal.loc)
-            if not rest and sd.kind in _GROUPS:
-                sig = self.port_values(sd)["active"][0]
-            else:
-                sig = self.bit(self.elab(node.signal), node.signal, "the inhibiting signal")
-        else:
-            sig = self.bit(self.elab(node.signal), node.signal, "the inhibiting signal")
-        d.signal = self.net(sig, node.signal.loc)
         nsig = self.b.add(Op.NOT, (d.signal,), None, node.signal.loc)
         ports = {}
         for port, value in self.port_values(target).items():
             bits = tuple(self.b.add(Op.AND, (b, nsig), None, node.loc) for b in value)
             ports[port] = self.named(bits, f"{d.name}.{port}", node.loc, 0, [False] * len(bits))
         d.ports = ports
+
+    def inhibiting_bit(self, e: ast.Expr):
+        """``by EXPR``: a one-bit expression, or a group's name for its ``active``."""
+        if isinstance(e, ast.Name):
+            g, rest = self.lookup(e.name, e.loc)
+            if not rest and g.kind in _GROUPS:
+                return self.port_values(g)["active"][0]
+        return self.bit(self.elab(e), e, "the inhibiting signal")
 
     def aln(self, t: ast.AlnTree):
         if isinstance(t, ast.AlnLeaf):

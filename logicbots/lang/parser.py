@@ -58,8 +58,9 @@ class _Parser:
     def tok(self) -> Token:
         return self.tokens[self.i]
 
-    def peek(self, k: int = 1) -> Token:
-        return self.tokens[min(self.i + k, len(self.tokens) - 1)]
+    def peek(self) -> Token:
+        """The token after the current one (EOF at the end)."""
+        return self.tokens[min(self.i + 1, len(self.tokens) - 1)]
 
     def next(self) -> Token:
         t = self.tokens[self.i]
