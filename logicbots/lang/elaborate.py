@@ -636,8 +636,9 @@ class _Elaborator:
     def pal(self, s: ast.Pal) -> None:
         if self.b.pins is not None:
             raise NetlistError("'pal' given twice", s.loc, [("first given here", self.b.pins.loc)])
-        names = {o.name for o in self.b.outputs} | {i.name for i in self.b.inputs} | set(self.b.net_names)
-        names = {n for n in names if not n.startswith("$")} | {i.name for i in self.b.inputs}
+        # Named nets and outputs, and every comparator input (a lowered one is named $k).
+        named = (*(o.name for o in self.b.outputs), *self.b.net_names)
+        names = {n for n in named if not n.startswith("$")} | {i.name for i in self.b.inputs}
         by_pin: dict[int, SourceLoc] = {}
         by_sig: dict[str, SourceLoc] = {}
         for sig, pin, loc in s.pins:

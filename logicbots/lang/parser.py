@@ -178,8 +178,7 @@ class _Parser:
         self.next()
         self.expect("(", f"after '{kind_tok.text}'")
         direction = 0.0
-        fov = rng = None
-        options: list[tuple[str, float]] = []
+        settings: dict[str, float] = {}  # in the order written (lower keeps it)
         seen: dict[str, SourceLoc] = {}
         first = True
         while not self.at(")"):
@@ -188,37 +187,8 @@ class _Parser:
             if first and not (self.tok.kind == "NAME" and self.peek().text == "="):
                 direction = self.direction()
             else:
-                key = self.tok
-                if key.kind != "NAME" or key.text not in SENSOR_KEYS:
-                    raise self.error(
-                        f"unknown sensor setting {key}{did_you_mean(key.text, SENSOR_KEYS)}"
-                        f"; settings are {', '.join(SENSOR_KEYS)}"
-                    )
-                if key.text in seen:
-                    raise NetlistError(f"sensor setting '{key.text}' given twice", key.loc,
-                                       [("first given here", seen[key.text])])
-                seen[key.text] = key.loc
-                self.next()
-                self.expect("=", f"after '{key.text}'")
-                value, vloc = self.number(f"a number for '{key.text}'")
-                if key.text == "fov":
-                    if not 0 < value <= 360:
-                        raise NetlistError("fov must be in (0, 360] degrees", vloc)
-                    fov = value
-                elif key.text == "range":
-                    if value <= 0:
-                        raise NetlistError("range must be positive (robot diameters)", vloc)
-                    rng = value
-                elif key.text == "noise":
-                    if value < 0:
-                        raise NetlistError("noise must not be negative", vloc)
-                    options.append((key.text, value))
-                else:
-                    if kind_tok.text != "switch":
-                        raise NetlistError(
-                            "'threshold' (the backward-speed threshold of a progress "
-                            "switch) is a switch setting", key.loc)
-                    options.append((key.text, value))
+                key, value = self.sensor_setting(kind_tok.text, seen)
+                settings[key] = value
             first = False
         self.next()
         compare = None
@@ -226,7 +196,36 @@ class _Parser:
             op = self.next()
             compare = ast.Compare(name.text, op.text, self.threshold(), op.loc)
         self.end_of_line("the sensor declaration")
-        return ast.Sensor(name.text, kind_tok.text, direction, fov, rng, tuple(options), compare, loc)
+        options = tuple((k, v) for k, v in settings.items() if k not in ("fov", "range"))
+        return ast.Sensor(name.text, kind_tok.text, direction, settings.get("fov"),
+                          settings.get("range"), options, compare, loc)
+
+    def sensor_setting(self, kind: str, seen: dict[str, SourceLoc]) -> tuple[str, float]:
+        """One ``key=value`` of a sensor, checked against its key's range."""
+        key = self.tok
+        if key.kind != "NAME" or key.text not in SENSOR_KEYS:
+            raise self.error(
+                f"unknown sensor setting {key}{did_you_mean(key.text, SENSOR_KEYS)}"
+                f"; settings are {', '.join(SENSOR_KEYS)}"
+            )
+        if key.text in seen:
+            raise NetlistError(f"sensor setting '{key.text}' given twice", key.loc,
+                               [("first given here", seen[key.text])])
+        seen[key.text] = key.loc
+        self.next()
+        self.expect("=", f"after '{key.text}'")
+        value, vloc = self.number(f"a number for '{key.text}'")
+        if key.text == "fov" and not 0 < value <= 360:
+            raise NetlistError("fov must be in (0, 360] degrees", vloc)
+        if key.text == "range" and value <= 0:
+            raise NetlistError("range must be positive (robot diameters)", vloc)
+        if key.text == "noise" and value < 0:
+            raise NetlistError("noise must not be negative", vloc)
+        if key.text == "threshold" and kind != "switch":
+            raise NetlistError(
+                "'threshold' (the backward-speed threshold of a progress "
+                "switch) is a switch setting", key.loc)
+        return key.text, value
 
     def direction(self) -> float:
         t = self.tok
