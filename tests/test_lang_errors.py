@@ -183,6 +183,11 @@ S = "robot r\nsensor s = switch(ahead) > 0.5\n"
             "bad.net:5:1: error: suppress 'd' has 1001 operands; one gate takes at most 1000 (split it across wires)",
         ),
         ("robot r\r\nsensor s = switch(ahead) > 0.5\r\nwire a = s & q\r\n", "bad.net:3:14: error: unknown signal 'q'"),
+        # Output bits that are plain connections name no cell: they were let through
+        # as a second output (or a second signal) of the same name.
+        (S + "output o = [s, s]\noutput o.1 = s\n", "bad.net:4:14: error: 'o.1' is defined twice"),
+        (S + "motor left = [s, s]\noutput left.1 = s\n", "bad.net:4:17: error: 'left.1' is defined twice"),
+        (S + "output b = [s, s]\nwire b.1 = 1\n", "bad.net:4:12: error: 'b.1' is defined twice"),
     ],
 )
 def test_error_place_and_message(text, first_line):

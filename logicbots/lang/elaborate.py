@@ -85,6 +85,7 @@ class _Elaborator:
         self.sensor_used: set[str] = set()
         self.taken: dict[str, SourceLoc] = {}
         self.adopted: dict[str, Def] = {}
+        self.output_locs: dict[str, SourceLoc] = {}
         self.b: NetlistBuilder
 
     # ------------------------------------------------------------------ driver
@@ -626,12 +627,28 @@ class _Elaborator:
                     raise NetlistError(f"{s.kind} '{s.name}' takes one bit, got {len(value)}", s.expr.loc)
                 named = _bit_names(s.name, value)
                 for bit_name, net in named:
+                    self.claim_output(bit_name, net, s.expr.loc)
                     b.outputs.append(OutputSpec(bit_name, net, s.loc))
                 if s.kind != "output":
                     side = s.name if s.kind == "motor" else None
                     b.actuators.append(ActuatorSpec(s.name, s.kind, side, tuple(n for n, _ in named), s.loc))
             elif isinstance(s, ast.Pal):
                 self.pal(s)
+
+    def claim_output(self, name: str, net: int, loc: SourceLoc) -> None:
+        """An output bit's name is unique among outputs and other nets' names.
+
+        A bit that is a plain connection (``output o = [a, b]``) names no cell,
+        so ``name_net`` never sees ``o.1``; without this, ``output o.1 = c``
+        or ``wire o.1 = …`` would give two different signals one name.
+        """
+        first = self.output_locs.get(name)
+        if first is None and self.b.net_names[net] != name:
+            first = self.taken.get(name)
+        if first is not None:
+            a, b = sorted((first, loc), key=lambda at: (at.line, at.col))
+            raise NetlistError(f"'{name}' is defined twice", b, [(f"'{name}' first defined here", a)])
+        self.output_locs[name] = loc
 
     def pal(self, s: ast.Pal) -> None:
         if self.b.pins is not None:
