@@ -188,6 +188,11 @@ S = "robot r\nsensor s = switch(ahead) > 0.5\n"
         (S + "output o = [s, s]\noutput o.1 = s\n", "bad.net:4:14: error: 'o.1' is defined twice"),
         (S + "motor left = [s, s]\noutput left.1 = s\n", "bad.net:4:17: error: 'left.1' is defined twice"),
         (S + "output b = [s, s]\nwire b.1 = 1\n", "bad.net:4:12: error: 'b.1' is defined twice"),
+        (
+            S + "behavior b\n  active = 1\n  left = [s, s]\nend\nwire b.left.1 = 1\n",
+            "bad.net:7:17: error: 'b.left.1' is defined twice",
+        ),
+        (S + "wire o = s\noutput o = o\noutput o = o\n", "bad.net:5:12: error: 'o' is defined twice"),
     ],
 )
 def test_error_place_and_message(text, first_line):

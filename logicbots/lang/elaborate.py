@@ -220,14 +220,19 @@ class _Elaborator:
         """Give a cell a user-visible name; names are unique across the netlist."""
         if name.startswith("$"):
             return
-        first = self.taken.get(name)
-        if first is not None:
-            raise NetlistError(f"'{name}' is defined twice", loc, [(f"'{name}' first defined here", first)])
-        self.taken[name] = loc
+        self.claim(name, loc)
         self.b.rename(net, name)
         cell = self.b.cells[net]
         if cell.op is Op.INPUT:
             self.b.inputs = [replace(s, name=name) if s.net == net else s for s in self.b.inputs]
+
+    def claim(self, name: str, loc: SourceLoc) -> None:
+        """Reserve a user-visible name; a clash is reported at the later place."""
+        first = self.taken.get(name)
+        if first is not None:
+            a, b = sorted((first, loc), key=lambda at: (at.line, at.col))
+            raise NetlistError(f"'{name}' is defined twice", b, [(f"'{name}' first defined here", a)])
+        self.taken[name] = loc
 
     # ------------------------------------------------------------------ order
     def deps(self, d: Def) -> list[Def]:
@@ -445,6 +450,9 @@ class _Elaborator:
             if isinstance(bit, K):
                 net = self.b.add(Op.CONST, (), bit.v, loc)
             elif alias[i]:
+                # A connection names no cell, but its name is taken all the same.
+                if self.b.net_names[bit] != bit_name:
+                    self.claim(bit_name, loc)
                 out.append(bit)
                 continue
             elif bit >= mark and self.b.net_names[bit].startswith("$"):
@@ -627,7 +635,7 @@ class _Elaborator:
                     raise NetlistError(f"{s.kind} '{s.name}' takes one bit, got {len(value)}", s.expr.loc)
                 named = _bit_names(s.name, value)
                 for bit_name, net in named:
-                    self.claim_output(bit_name, net, s.expr.loc)
+                    self.claim_output(bit_name, s.expr.loc)
                     b.outputs.append(OutputSpec(bit_name, net, s.loc))
                 if s.kind != "output":
                     side = s.name if s.kind == "motor" else None
@@ -635,16 +643,14 @@ class _Elaborator:
             elif isinstance(s, ast.Pal):
                 self.pal(s)
 
-    def claim_output(self, name: str, net: int, loc: SourceLoc) -> None:
-        """An output bit's name is unique among outputs and other nets' names.
+    def claim_output(self, name: str, loc: SourceLoc) -> None:
+        """An output bit's name is unique among outputs.
 
-        A bit that is a plain connection (``output o = [a, b]``) names no cell,
-        so ``name_net`` never sees ``o.1``; without this, ``output o.1 = c``
-        or ``wire o.1 = …`` would give two different signals one name.
+        ``named`` has claimed every bit it named or connected, but a lowered
+        ``output o = o`` adopts the wire ``o`` and names nothing, so written
+        twice it would make two outputs ``o``.
         """
         first = self.output_locs.get(name)
-        if first is None and self.b.net_names[net] != name:
-            first = self.taken.get(name)
         if first is not None:
             a, b = sorted((first, loc), key=lambda at: (at.line, at.col))
             raise NetlistError(f"'{name}' is defined twice", b, [(f"'{name}' first defined here", a)])
