@@ -154,3 +154,14 @@ def test_verify_with_too_few_pins_blames_the_option(tmp_path, capsys):
     assert main(["verify-jedec", str(path), NETLIST, "--pins", "ir_l=2"]) == 1
     assert capsys.readouterr().err == (
         f"{path}:1:1: error: output 'left.1' has no pin in --pins; give every pin with --pins NAME=PIN,...\n")
+
+
+def test_unknown_device_on_the_pal_line_points_at_it(tmp_path, capsys):
+    source = (ROOT / "netlists" / "avoid_goal_find.net").read_text()
+    bad = tmp_path / "bad.net"
+    bad.write_text(source.replace("pal GAL16V8 pins", "pal GAL99 pins"))
+    line = next(k for k, text in enumerate(bad.read_text().splitlines(), 1) if text.startswith("pal GAL99"))
+    assert main(["export-pal", str(bad), "-o", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert f"bad.net:{line}:1: error: unknown device 'GAL99'" in err
+    assert "Traceback" not in err

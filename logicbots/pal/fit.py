@@ -132,8 +132,10 @@ def fit(
     first other device that takes it with automatic pins.
     """
     if device not in DEVICES:
+        from_pal_line = pin_block is not None and pin_block[0] == device
         raise FitError(f"unknown device '{device}'{did_you_mean(device, DEVICES)}; "
-                       f"choose one of {', '.join(DEVICES)}")
+                       f"choose one of {', '.join(DEVICES)}",
+                       pin_block_loc if from_pal_line else None)
     dev = DEVICES[device]
     covers = covers or minimise_design(design)
     try:
