@@ -331,3 +331,15 @@ def test_truth_table_agrees_with_interpreter(nl):
         bits = [(r >> j) & 1 for j in range(tt.n_sources)]
         values = evaluate(nl, bits[:n_in], bits[n_in : n_in + n_rand], bits[n_in + n_rand :])
         assert cols[:, r].astype(int).tolist() == [values[n] for n in tt.result_nets]
+
+
+@pytest.mark.parametrize("op", [Op.OR, Op.NAND, Op.XNOR])
+def test_very_wide_gates_compile_and_agree(op):
+    """3,000 operands: one long chain would overflow Python's compile() in the
+    one-word kernel (IR from other producers, e.g. ALN trees, may be this wide)."""
+    n = gate_netlist(op, 3000)
+    rng = np.random.default_rng(5)
+    for lanes in (5, 100):  # the one-word Python-int kernel and the numpy path
+        bits = rng.random((3000, lanes)) < (0.9997 if op is Op.NAND else 0.0004)
+        got = Evaluator(n, lanes).step(bits).outputs[0].astype(int).tolist()
+        assert got == [Interpreter(n).step(bits[:, k])[0] for k in range(lanes)]

@@ -127,6 +127,9 @@ class Program:
 # Python's bitwise ufuncs, by the op that chains them.
 _CHAIN = {Op.AND: "AND", Op.NAND: "AND", Op.OR: "OR", Op.NOR: "OR", Op.XOR: "XOR", Op.XNOR: "XOR"}
 _NEGATED = {Op.NAND, Op.NOR, Op.XNOR}
+#: Operands per line of the one-word kernel (see compile_netlist).
+INT_CHUNK = 64
+
 _INT_OP = {Op.AND: " & ", Op.NAND: " & ", Op.OR: " | ", Op.NOR: " | ", Op.XOR: " ^ ", Op.XNOR: " ^ "}
 
 
@@ -164,11 +167,14 @@ def compile_netlist(netlist: Netlist) -> Program:
             fn = _CHAIN[cell.op]
             body.append(f"{fn}({a[0]}, {a[1]}, out={o})")
             body += [f"{fn}({o}, {x}, out={o})" for x in a[2:]]
-            expr = _INT_OP[cell.op].join(a)
+            # A long operator chain parses into a deeply nested tree that
+            # overflows compile(); chunks of INT_CHUNK operands stay shallow.
+            op = _INT_OP[cell.op]
+            ints.append(f"{o} = {op.join(a[:INT_CHUNK])}")
+            ints += [f"{o} = {o}{op}{op.join(a[k:k + INT_CHUNK])}" for k in range(INT_CHUNK, len(a), INT_CHUNK)]
             if cell.op in _NEGATED:
                 body.append(f"INV({o}, out={o})")
-                expr = f"({expr}) ^ M"
-            ints.append(f"{o} = {expr}")
+                ints.append(f"{o} = {o} ^ M")
     lines = ["def bind(rows):"]
     lines += [f"    r{k} = rows[{k}]" for k in sorted(used)]
     lines.append("    def comb():")
