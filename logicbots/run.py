@@ -33,31 +33,28 @@ from .world import Scenario, World
 
 @dataclass(frozen=True)
 class Thresholders:
-    """Every InputSpec of a netlist as arrays: ``bit = reading[sensor] <cmp> threshold``."""
+    """Every InputSpec of a netlist as arrays: ``bit = reading[sensor] <cmp> threshold``.
+
+    ``r < t`` is exactly ``-r > -t`` (negation is exact), so both comparisons
+    are one: ``sign * r > sign * t``, with ``sign`` +1 for '>' and -1 for '<'.
+    """
 
     sensor: np.ndarray  # (n_inputs,) row of each input's sensor in netlist.sensors
-    threshold: np.ndarray  # (n_inputs, 1)
-    greater: np.ndarray  # (n_inputs, 1) True for '>', False for '<'
+    sign: np.ndarray  # (n_inputs, 1)
+    signed_threshold: np.ndarray  # (n_inputs, 1) sign * threshold
 
     @classmethod
     def of(cls, netlist: Netlist) -> "Thresholders":
         """The netlist's InputSpecs, each pointed at its sensor's row in ``netlist.sensors``."""
         row = {s.name: k for k, s in enumerate(netlist.sensors)}
         sensor = np.array([row[i.sensor] for i in netlist.inputs], dtype=np.intp)
-        threshold = np.array([i.threshold for i in netlist.inputs], dtype=np.float64)
-        greater = np.array([i.compare == ">" for i in netlist.inputs], dtype=bool)
-        return cls(sensor, threshold.reshape(-1, 1), greater.reshape(-1, 1))
-
-    def __post_init__(self) -> None:
-        # r < t is exactly -r > -t (negation is exact), so both comparisons
-        # become one: sign * r > sign * t with sign = +1 for '>', -1 for '<'.
-        sign = np.where(self.greater, 1.0, -1.0)
-        object.__setattr__(self, "_sign", sign)
-        object.__setattr__(self, "_signed_threshold", sign * self.threshold)
+        sign = np.array([[1.0 if i.compare == ">" else -1.0] for i in netlist.inputs]).reshape(-1, 1)
+        threshold = np.array([[i.threshold] for i in netlist.inputs], dtype=np.float64).reshape(-1, 1)
+        return cls(sensor, sign, sign * threshold)
 
     def __call__(self, readings: np.ndarray) -> np.ndarray:
         """Input bits ``(n_inputs, n)`` from readings ``(n_sensors, n)``."""
-        return readings[self.sensor] * self._sign > self._signed_threshold
+        return readings[self.sensor] * self.sign > self.signed_threshold
 
 
 def motor_bits(netlist: Netlist, side: str) -> tuple[int, int] | None:
