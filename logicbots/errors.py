@@ -16,6 +16,7 @@ user never sees a traceback for their own mistake.
 from __future__ import annotations
 
 import difflib
+import os
 from dataclasses import dataclass
 from typing import Iterable
 
@@ -124,3 +125,8 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str:
     """`` (did you mean 'x'?)`` for the closest candidate, or an empty string."""
     close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
     return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def cannot_write(path: str | os.PathLike, err: OSError) -> LogicbotsError:
+    """The error for an output file the system refused (missing folder, full disk, permissions)."""
+    return LogicbotsError(f"cannot write {os.fspath(path)}: {err.strerror or err}")

@@ -14,7 +14,7 @@ from typing import IO, Callable, Sequence
 
 import numpy as np
 
-from .errors import LogicbotsError
+from .errors import LogicbotsError, cannot_write
 from .export.vcd import timescale, write_vcd
 from .ir import MOTOR_COMMANDS, Netlist, Op
 from .lang import load_netlist
@@ -268,7 +268,7 @@ class VcdRecorder:
         try:
             write_vcd(path, self.names, values, self.sim.world.dt, scope=self.netlist.name)
         except OSError as err:
-            raise LogicbotsError(f"cannot write {os.fspath(path)}: {err.strerror}") from None
+            raise cannot_write(path, err) from None
 
 
 def fan_out(callbacks: Sequence[Callable[[TickRecord], None]]) -> Callable[[TickRecord], None]:

@@ -10,7 +10,7 @@ import sys
 from contextlib import ExitStack
 from typing import IO, TYPE_CHECKING
 
-from ..errors import LogicbotsError
+from ..errors import LogicbotsError, cannot_write
 from ..ir import MOTOR_COMMANDS
 from ..run import RunSummary, Simulation, TickRecord
 from ..simulate import TraceWriter, VcdRecorder, driving_behavior, fan_out, prepare
@@ -110,7 +110,7 @@ def _run_recorded(args: argparse.Namespace, sim: Simulation) -> tuple[VcdRecorde
     except OSError as err:
         if not args.trace:
             raise
-        raise LogicbotsError(f"cannot write {args.trace}: {err.strerror or err}") from None
+        raise cannot_write(args.trace, err) from None
     return vcd, film
 
 
@@ -151,7 +151,7 @@ def _open(path: str) -> IO[str]:
     try:
         return open(path, "w", encoding="utf-8")
     except OSError as err:
-        raise LogicbotsError(f"cannot write {path}: {err.strerror}") from None
+        raise cannot_write(path, err) from None
 
 
 def describe(s: RunSummary) -> str:
@@ -203,7 +203,7 @@ class _Film:
         try:
             self.render.save_animation(self.frames, path, fps)
         except OSError as err:  # checked before the run, but the disk may still fill or vanish
-            raise LogicbotsError(f"cannot write {path}: {err.strerror or err}") from None
+            raise cannot_write(path, err) from None
 
 
 class _Quit(Exception):
