@@ -16,7 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..bench import progress, ticks_per_second
+from ..bench import progress, speedup_row, ticks_per_second
 from ..ir import SensorSpec
 from .scenario import Scenario, default_scenario
 from .world import World
@@ -62,15 +62,7 @@ def world_bench(quick: bool) -> dict:
         naive_ticks = 2 if n >= 10_000 else (8 if n >= 1000 else 1000)
         naive_world = World(scenario, np.random.default_rng(1), sensing="reference")
         naive = ticks_per_second(lambda: _tick(naive_world), min_time, naive_ticks)
-        rows.append(
-            {
-                "robots": n,
-                "ticks_per_s": round(fast, 1),
-                "robot_ticks_per_s": round(fast * n),
-                "naive_robot_ticks_per_s": round(naive * n),
-                "speedup_vs_naive": round(fast / naive, 1),
-            }
-        )
+        rows.append(speedup_row(n, fast, naive))
     return {
         "title": "World: bulk read, 6 sensors, drive, physics step (no netlist)",
         "rows": rows,
