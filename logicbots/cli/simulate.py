@@ -8,10 +8,11 @@ import math
 import os
 import sys
 from contextlib import ExitStack
-from typing import IO, TYPE_CHECKING
+from typing import IO, TYPE_CHECKING, Callable
 
 from ..errors import LogicbotsError, cannot_write
 from ..ir import MOTOR_COMMANDS
+from ..live import LiveWindow, WindowClosed
 from ..run import RunSummary, Simulation, TickRecord
 from ..simulate import TraceWriter, VcdRecorder, driving_behavior, fan_out, prepare
 from .progress import Progress
@@ -32,7 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
             "Run a population of robots, each controlled by a netlist, in the "
             "pymunk box-pushing world until the box is pushed off the edge of "
             "the world or the step limit is reached. Without --scenario the "
-            "paper's world is used (40 d arena, one lit 5 d box, 5 robots)."
+            "paper's world is used (40 d arena, one lit 5 d box, 5 robots). "
+            "--live shows the run in a window as it happens (needs pygame: "
+            'pip install "logicbots[live]").'
         ),
     )
     p.add_argument("netlist", nargs="?", help=".net file for robot groups that name none")
@@ -42,7 +45,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, metavar="S", help="random seed (drawn and printed when not given)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--render", metavar="FILE", help="draw the run: .gif (animation), .png (last frame), .mp4")
-    p.add_argument("--fps", type=int, default=20, help="frames per second of --render (default 20)")
+    p.add_argument(
+        "--live", action="store_true",
+        help="watch the run in a window: space pauses, s steps, q quits (needs pygame)",
+    )
+    p.add_argument(
+        "--fps", type=int, default=20,
+        help="frames per second of --render, and ticks per second of --live (default 20)",
+    )
     p.add_argument(
         "--every", type=int, metavar="K",
         help=f"render every K-th tick (default: enough for at most {MAX_FRAMES} frames)",
@@ -58,6 +68,8 @@ def run(args: argparse.Namespace) -> int:
     """Check the outputs, build the run, tick it with the chosen recorders, print the summary."""
     if args.robot is not None and not args.vcd:
         raise LogicbotsError("--robot chooses the robot for --vcd; give --vcd FILE too")
+    if args.live and args.step:
+        raise LogicbotsError("--live and --step cannot be combined: the window single-steps (space, then s)")
     if args.render:
         _check_render_args(args)
     for path in (args.render, args.vcd):
@@ -82,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_recorded(args: argparse.Namespace, sim: Simulation) -> tuple[VcdRecorder | None, _Film | None]:
-    """Tick the run with what the options ask for: trace, VCD capture, frames, --step or a progress bar."""
+    """Tick the run with what the options ask for: trace, VCD capture, frames, a window, --step or a progress bar."""
     callbacks = []
     film = vcd = None
     try:  # the trace is written tick by tick: a full disk shows up mid-run
@@ -96,6 +108,9 @@ def _run_recorded(args: argparse.Namespace, sim: Simulation) -> tuple[VcdRecorde
                 every = args.every or max(1, math.ceil(sim.scenario.steps / MAX_FRAMES))
                 film = _Film(sim, every, keep_all=not args.render.lower().endswith(".png"))
                 callbacks.append(film)
+            if args.live:
+                names = ", ".join(sorted({c.netlist.name for c in sim.controllers}))
+                callbacks.append(stack.enter_context(LiveWindow(_drawer(sim), args.fps, f"logicbots: {names}")))
             if args.step:
                 callbacks.append(_Stepper(sim))
             else:
@@ -103,7 +118,7 @@ def _run_recorded(args: argparse.Namespace, sim: Simulation) -> tuple[VcdRecorde
                 callbacks.append(lambda record: bar.update(sim.world.tick))
             try:
                 sim.run(on_tick=fan_out(callbacks))
-            except _Quit:
+            except (_Quit, WindowClosed):
                 pass
     except BrokenPipeError:
         raise  # the dispatcher's: output piped into head
@@ -169,6 +184,22 @@ def describe(s: RunSummary) -> str:
     )
 
 
+def _drawer(sim: Simulation) -> Callable[[str], Image.Image]:
+    """``draw(caption)``: the picture of the run as it stands, for --render and --live alike."""
+    from ..world import render
+
+    world = sim.world
+    # Cones are drawn when every robot carries the same sensors (render_frame
+    # takes one sensor list for all robots).
+    kinds = {world.resolve_specs(c.netlist.sensors) for c in sim.controllers if len(c.robots)}
+    specs = kinds.pop() if len(kinds) == 1 else ()
+
+    def draw(caption: str) -> Image.Image:
+        return render.render_frame(world.snapshot(), world.box_path, specs, world.robot_groups, caption=caption)
+
+    return draw
+
+
 class _Film:
     """``--render``: a frame every ``every`` ticks and at the end (only the end for .png)."""
 
@@ -179,27 +210,19 @@ class _Film:
         self.sim = sim
         self.every = every
         self.keep_all = keep_all
-        world = sim.world
-        # Cones are drawn when every robot carries the same sensors (render_frame
-        # takes one sensor list for all robots).
-        specs = {world.resolve_specs(c.netlist.sensors) for c in sim.controllers if len(c.robots)}
-        self.specs = specs.pop() if len(specs) == 1 else ()
-        self.frames: list[Image.Image] = [self.frame()] if keep_all else []
-        self._drawn = world.tick if keep_all else -1
-
-    def frame(self) -> Image.Image:
-        w = self.sim.world
-        return self.render.render_frame(w.snapshot(), w.box_path, self.specs, w.robot_groups)
+        self.draw = _drawer(sim)
+        self.frames: list[Image.Image] = [self.draw("")] if keep_all else []
+        self._drawn = sim.world.tick if keep_all else -1
 
     def __call__(self, record: TickRecord) -> None:
         tick = self.sim.world.tick
         if self.keep_all and tick % self.every == 0:
-            self.frames.append(self.frame())
+            self.frames.append(self.draw(""))
             self._drawn = tick
 
     def save(self, path: str, fps: int) -> None:
         if self._drawn != self.sim.world.tick:
-            self.frames.append(self.frame())
+            self.frames.append(self.draw(""))
         try:
             self.render.save_animation(self.frames, path, fps)
         except OSError as err:  # checked before the run, but the disk may still fill or vanish
