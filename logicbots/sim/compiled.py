@@ -44,7 +44,7 @@ another register reads that register's *old* value: a shift register shifts).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -116,8 +116,20 @@ class Program:
     n_sources: int  # rows 0..n_sources-1: inputs, random bits, registers
     source: str  # the generated numpy code (for reading and debugging)
     code: object  # compiled code object defining ``bind(rows)``
-    int_source: str  # the generated one-word code on Python ints
-    int_code: object  # compiled code object defining ``kernel(sources)``
+    int_source: str  # the generated one-word code on Python ints, ``kernel(sources)`` -> every row
+
+    def int_kernel(self, rows: Sequence[int]) -> Callable[[list[int]], tuple[int, ...]]:
+        """The one-word logic as a function returning just the buffer ``rows`` wanted, in order.
+
+        The buffer-filling ``comb`` wants every row; a tick needs only
+        outputs, probes and next states, and returning just those spares
+        building and indexing the full list.
+        """
+        body = self.int_source.rsplit("\n    return ", 1)[0]
+        ret = "".join(f"r{k}, " for k in rows)
+        namespace = {"M": (1 << 64) - 1}
+        exec(compile(f"{body}\n    return ({ret})\n", f"<compiled netlist {self.netlist.name}, one word>", "exec"), namespace)
+        return namespace["kernel"]
 
     @property
     def n_rows(self) -> int:
@@ -192,8 +204,7 @@ def compile_netlist(netlist: Netlist) -> Program:
     k_lines += [f"    {line}" for line in ints]
     k_lines.append("    return [" + ", ".join(f"r{k}" for k in range(len(layout))) + "]")
     int_source = "\n".join(k_lines) + "\n"
-    int_code = compile(int_source, f"<compiled netlist {netlist.name}, one word>", "exec")
-    return Program(netlist, tuple(row_of), n_sources, source, code, int_source, int_code)
+    return Program(netlist, tuple(row_of), n_sources, source, code, int_source)
 
 
 _NAMESPACE = {
@@ -240,8 +251,6 @@ class Evaluator:
         self._probe_rows = np.array([row[n] for n in probes], dtype=np.intp)
         # Outputs then probes: one gather and one unpack per tick.
         self._result_rows = np.concatenate([self._output_rows, self._probe_rows])
-        self._result_rows_list = self._result_rows.tolist()
-        self._next_rows_list = self._next_rows.tolist()
         # Lane j's weight 2**j: up to 64 lanes, packing is one matrix product.
         self._lane_weights = np.uint64(1) << np.arange(min(lanes, 64), dtype=WORD)
         self._init = np.array(
@@ -259,9 +268,8 @@ class Evaluator:
 
     def _bind_one_word(self):
         """Up to 64 lanes: the logic on Python ints, clear of numpy's per-call overhead."""
-        namespace = {"M": (1 << 64) - 1}
-        exec(self.program.int_code, namespace)
-        kernel = self._kernel = namespace["kernel"]
+        kernel = self.program.int_kernel(range(self.program.n_rows))
+        self._step_kernel = self.program.int_kernel([*self._result_rows.tolist(), *self._next_rows.tolist()])
         column = self.buffer[:, 0]
         n_sources = self.program.n_sources
 
@@ -317,12 +325,13 @@ class Evaluator:
             sources += (rand @ weights).tolist()
         if self.n_dff:
             sources += self.buffer[self._dff_rows, 0].tolist()
-        values = self._kernel(sources)
-        words = np.array([values[r] for r in self._result_rows_list], dtype=WORD)
+        values = self._step_kernel(sources)  # result rows, then next states
+        n_res = len(self._result_rows)
+        words = np.array(values[:n_res], dtype=WORD)
         bits = np.unpackbits(words.view(np.uint8).reshape(-1, 8), axis=1, count=self.lanes, bitorder="little")
         bits = bits.view(bool)
         if self.n_dff:
-            self.buffer[self._dff_rows, 0] = [values[r] for r in self._next_rows_list]
+            self.buffer[self._dff_rows, 0] = values[n_res:]
         n_out = len(self._output_rows)
         return StepResult(bits[:n_out], bits[n_out:])
 

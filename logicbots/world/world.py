@@ -464,6 +464,9 @@ class World:
         if left.shape != (self.n_robots,) or right.shape != (self.n_robots,):
             raise ValueError(f"drive wants two arrays of {self.n_robots} wheel speeds")
         dt = self.dt
+        if self.sensing == "fast" and self.n_robots < SCALAR_BELOW:
+            self._drive_few(left.tolist(), right.tolist())
+            return
         forward = (left + right) / 2
         spin = (right - left) / self.scenario.robot.axle / dt
         # Aim along the heading half-way through the tick, so arcs stay arcs.
@@ -480,6 +483,26 @@ class World:
                 v = float(forward[k]) / dt
                 c.velocity = (v * math.cos(mid[k]), v * math.sin(mid[k]))
                 c.angular_velocity = float(spin[k])
+
+    def _drive_few(self, left: list[float], right: list[float]) -> None:
+        """``drive`` in plain floats for a handful of robots: the same operations, in the same order.
+
+        A numpy call costs about a microsecond whatever its size, so for the
+        paper's 5 robots the dozen array operations of ``drive`` cost more
+        than the arithmetic itself.  (``math.cos`` and ``np.cos`` agree bit
+        for bit here, as the naive path's identical traces show.)
+        """
+        dt, axle = self.dt, self.scenario.robot.axle
+        forward, rows = [], []
+        for l, r, heading in zip(left, right, self.headings.tolist()):
+            f = (l + r) / 2
+            spin = (r - l) / axle / dt
+            mid = heading + spin * dt / 2
+            speed = f / dt
+            forward.append(f)
+            rows.append((speed * math.cos(mid), speed * math.sin(mid), spin))
+        self.command = np.array(forward)
+        self._vel[self._rows_ctrl] = rows
 
     def step(self) -> None:
         """Advance one tick (the scenario's dt, in ``physics.substeps`` pymunk steps)."""
