@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Callable, Sequence
+from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -55,23 +55,75 @@ BACK_THRESHOLD = 0.01
 AMBIENT_WAVES = 8
 
 
-@dataclass(frozen=True)
 class ContactSet:
-    """Contacts after the last step: robot index and unit vector toward the contact."""
+    """Contacts after the last step: each robot touching something, and the unit vector toward the contact.
 
-    robot: np.ndarray
-    nx: np.ndarray
-    ny: np.ndarray
+    One list in two forms, each made from the other on first use: arrays
+    (``robot``, ``nx``, ``ny``) for the numpy sensors, and ``rows`` — a list
+    of ``(robot, nx, ny)`` — for the plain-float sensors of small worlds.  A
+    world hands over whichever form it read (arrays when there are many
+    contacts, rows when there are a few), so a tick that reads only one form
+    never pays for building the other.
+    """
+
+    __slots__ = ("_arrays", "_rows")
+
+    def __init__(self, robot: np.ndarray, nx: np.ndarray, ny: np.ndarray) -> None:
+        self._arrays: tuple[np.ndarray, np.ndarray, np.ndarray] | None = (robot, nx, ny)
+        self._rows: list[tuple[int, float, float]] | None = None
+
+    @classmethod
+    def of_rows(cls, rows: list[tuple[int, float, float]]) -> "ContactSet":
+        """Contacts from ``(robot, nx, ny)`` rows; the arrays are built only if asked for."""
+        contacts = cls.__new__(cls)
+        contacts._arrays, contacts._rows = None, rows
+        return contacts
 
     @classmethod
     def empty(cls) -> "ContactSet":
         """No contacts (typed, zero-length arrays, so no caller special-cases it)."""
         return cls(np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
 
+    @property
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(robot, nx, ny)`` as int64, float64, float64 arrays."""
+        if self._arrays is None:
+            rows = self._rows
+            self._arrays = (
+                np.array([r for r, _, _ in rows], dtype=np.int64),
+                np.array([x for _, x, _ in rows], dtype=np.float64),
+                np.array([y for _, _, y in rows], dtype=np.float64),
+            )
+        return self._arrays
 
-@dataclass(frozen=True)
-class GroundTruth:
-    """What sensors look at: plain arrays, no pymunk."""
+    @property
+    def robot(self) -> np.ndarray:
+        return self.arrays[0]
+
+    @property
+    def nx(self) -> np.ndarray:
+        return self.arrays[1]
+
+    @property
+    def ny(self) -> np.ndarray:
+        return self.arrays[2]
+
+    @property
+    def rows(self) -> list[tuple[int, float, float]]:
+        """The contacts as ``(robot, nx, ny)`` Python tuples."""
+        if self._rows is None:
+            robot, nx, ny = self._arrays
+            self._rows = list(zip(robot.tolist(), nx.tolist(), ny.tolist()))
+        return self._rows
+
+
+class GroundTruth(NamedTuple):
+    """What sensors look at: plain arrays, no pymunk.
+
+    A NamedTuple rather than a frozen dataclass: the world makes one per
+    ``sense`` call, and a frozen dataclass's ``__init__`` (one
+    ``object.__setattr__`` per field) costs more than a small world's drive.
+    """
 
     positions: np.ndarray
     headings: np.ndarray

@@ -349,7 +349,7 @@ class World:
         n = self.n_robots
         wall = n + 1
         code = self._code_dict
-        robot, nx, ny, keys = [], [], [], set()
+        rows, keys = [], set()
         flat_normals = None
         triples = iter(flat)
         for r, (ia, ib, count) in enumerate(zip(triples, triples, triples)):
@@ -362,13 +362,11 @@ class World:
                 flat_normals = memoryview(normal_bytes).cast("d")
             x, y = flat_normals[2 * r], flat_normals[2 * r + 1]
             if a < n:
-                robot.append(a), nx.append(x), ny.append(y)
+                rows.append((a, x, y))
             if b < n:
-                robot.append(b), nx.append(-x), ny.append(-y)
+                rows.append((b, -x, -y))
             keys.add(a * (n + 2) + b if a < b else b * (n + 2) + a)  # min * (n + 2) + max
-        self.contacts = (
-            ContactSet(np.array(robot, dtype=np.int64), np.array(nx), np.array(ny)) if robot else ContactSet.empty()
-        )
+        self.contacts = ContactSet.of_rows(rows)
         prev = self._pairs_prev_keys
         if prev is None:
             prev = set(self._pairs_prev.tolist())
