@@ -76,55 +76,82 @@ class _Digest:
     """A plan's arrays as Python lists and per-sensor constants, made once per plan.
 
     The plan is reused every tick, so none of this is worth recomputing per
-    call; building it costs a few hundred microseconds once.
+    call; building it costs a few hundred microseconds once.  Each per-sensor
+    tuple carries ``u``, the sensor's axis among the plan's distinct offsets:
+    sensors on one axis share its cos and sin, computed once per robot.
     """
 
     def __init__(self, plan: Plan) -> None:
         self.plan = plan
         specs = plan.specs
-        self.kinds = [s.kind for s in specs]
-        self.off = plan.off.tolist()
-        self.ch = plan.cos_half[:, 0].tolist()
-        self.ce = plan.cos_edge[:, 0].tolist()
-        self.sh = plan.sin_half[:, 0].tolist()
-        self.rng = rng = plan.range.tolist()
-        self.robot_rows = robot_rows = plan.robot_rows.tolist()
-        # (row, (range + 2 radii)², acoustic?) of every robot-seeing sensor.
+        self.n_s = len(specs)
+        kinds = [s.kind for s in specs]
+        off = plan.off.tolist()
+        ch = plan.cos_half[:, 0].tolist()
+        ce = plan.cos_edge[:, 0].tolist()
+        sh = plan.sin_half[:, 0].tolist()
+        rng = plan.range.tolist()
+        # Distinct offsets, told apart by sign too: heading + 0.0 and heading
+        # + (-0.0) differ at heading -0.0, and sin keeps the zero's sign.
+        axes: dict[tuple[float, float], int] = {}
+
+        def axis(k: int) -> int:
+            return axes.setdefault((off[k], math.copysign(1.0, off[k])), len(axes))
+
+        robot_rows = plan.robot_rows.tolist()
+        # (row, axis, (range + 2 radii)², acoustic?, cos/sin half, range) of every robot-seeing sensor.
         self.robot_sensors = [
-            (k, (rng[k] + 2 * RADIUS) * (rng[k] + 2 * RADIUS), self.kinds[k] == "acoustic") for k in robot_rows
+            (k, axis(k), (rng[k] + 2 * RADIUS) * (rng[k] + 2 * RADIUS), kinds[k] == "acoustic", ch[k], sh[k], rng[k])
+            for k in robot_rows
         ]
-        self.nearest_rows = [k for k in robot_rows if self.kinds[k] != "acoustic"]
+        self.nearest = [(k, rng[k]) for k in robot_rows if kinds[k] != "acoustic"]
         reach = max((rng[k] for k in robot_rows), default=0.0) + 2 * RADIUS
         self.reach2 = reach * reach
         obstacle_rows = plan.obstacle_rows.tolist()
-        self.obstacle = set(obstacle_rows)
-        self.obstacle_rows = obstacle_rows
-        self.box_rows = box_rows = plan.box_rows.tolist()
+        obstacle = set(obstacle_rows)
+        box_rows = plan.box_rows.tolist()
         self.box_range = max((rng[k] for k in box_rows), default=0.0)
         # Box sensors with the same cone (a photocell and a short-range "near"
         # cell on one axis) see the same nearest box point: one computation
         # per distinct cone, then each row applies its own range.
         cones: dict[tuple[float, float, float, float], list[int]] = {}
         for k in box_rows:
-            cones.setdefault((self.off[k], self.ch[k], self.ce[k], self.sh[k]), []).append(k)
+            cones.setdefault((off[k], ch[k], ce[k], sh[k]), []).append(k)
         self.box_cones = [
-            (rows[0], max(rng[k] for k in rows), rows, all(k in self.obstacle for k in rows)) for rows in cones.values()
+            (
+                axis(rows[0]),
+                max(rng[k] for k in rows),
+                all(k in obstacle for k in rows),
+                ch[rows[0]],
+                ce[rows[0]],
+                sh[rows[0]],
+                [(k, rng[k], k in obstacle) for k in rows],
+                [k for k in rows if k in obstacle],
+            )
+            for rows in cones.values()
         ]
         self.wall_reach = max((rng[k] for k in obstacle_rows), default=0.0) + RADIUS
-        # (row, farthest wall distance that can still read > 0), with slack for rounding.
-        self.wall_sensors = [(k, (rng[k] + RADIUS) * (1.0 + BOUND_SLACK)) for k in obstacle_rows]
+        # (row, axis, farthest wall distance that can still read > 0 with slack
+        # for rounding, range, cos half, cos/sin of the true half-width).
+        self.wall_sensors = [
+            (k, axis(k), (rng[k] + RADIUS) * (1.0 + BOUND_SLACK), rng[k], ch[k], ce[k], sh[k]) for k in obstacle_rows
+        ]
         # Light sensors on the same axis sample the ambient field at the same
         # point: one lookup per distinct offset, shared by its rows.
         groups: dict[float, list[int]] = {}
         for k in plan.light_rows.tolist():
-            groups.setdefault(self.off[k], []).append(k)
-        self.light_groups = [(rows[0], rows) for rows in groups.values()]
+            groups.setdefault(off[k], []).append(k)
+        self.light_groups = [(axis(rows[0]), rows) for rows in groups.values()]
+        self.light_rows = [k for rows in groups.values() for k in rows]
+        # A switch's axis is only needed while the robot touches something:
+        # (row, offset, back?, threshold, cos half), its cos and sin taken then.
         self.switches = [
-            (k, bool(back), float(threshold))
+            (k, off[k], bool(back), float(threshold), ch[k])
             for k, back, threshold in zip(plan.switch_rows.tolist(), plan.switch_back, plan.switch_threshold)
         ]
         self.motion_rows = plan.motion_rows.tolist()
-        self.needs_forward = bool(self.motion_rows) or any(back for _, back, _ in self.switches)
+        self.needs_forward = bool(self.motion_rows) or any(back for _, _, back, _, _ in self.switches)
+        self.offsets = [o for o, _ in axes]
 
 
 _DIGESTS: dict[int, _Digest] = {}
@@ -156,21 +183,32 @@ def _lattice_rows(lattice: np.ndarray) -> list | None:
 def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) -> np.ndarray:
     """Readings (len(specs), len(idx)), equal to ``sensing.sense_fast`` to rounding."""
     d = _digest(plan)
-    n_s = len(plan.specs)
+    n_s = d.n_s
     if len(idx) == 0 or n_s == 0:
         return np.zeros((n_s, len(idx)))
+    il = idx.tolist()
     xs, ys = truth.positions.T.tolist()
     hs = truth.headings.tolist()
-    points = list(zip(xs, ys))
+    heads = [hs[i] for i in il]
+    # cos and sin of every queried robot's distinct sensor axes, robot by robot.
+    offsets = d.offsets
+    m = len(offsets)
+    angles = [h + o for h in heads for o in offsets]
+    cos_all = list(map(math.cos, angles))
+    sin_all = list(map(math.sin, angles))
     n_all = len(xs)
-    kinds, off, ch, ce, sh, rng = d.kinds, d.off, d.ch, d.ce, d.sh, d.rng
-    robot_sensors, nearest_rows, reach2 = d.robot_sensors, d.nearest_rows, d.reach2
-    obstacle, obstacle_rows, box_rows, wall_reach = d.obstacle, d.obstacle_rows, d.box_rows, d.wall_reach
-    box_cones, wall_sensors = d.box_cones, d.wall_sensors
+    robot_sensors, nearest, reach2 = d.robot_sensors, d.nearest, d.reach2
+    box_cones, wall_sensors, wall_reach = d.box_cones, d.wall_sensors, d.wall_reach
+    light_groups, light_rows = d.light_groups, d.light_rows
+    switches, motion_rows, needs_forward = d.switches, d.motion_rows, d.needs_forward
     see_robots = bool(robot_sensors) and n_all > 1
+    # Other robots' offsets are needed by robot cones and by the lit box's sight lines.
+    need_rel = see_robots or (bool(light_rows) and n_all > 1)
+    points = list(zip(xs, ys)) if need_rel else []
+    rel: list[tuple[float, float, float]] = []
     box_far = truth.box_size * math.sqrt(0.5) + d.box_range + RADIUS
-    box_far2 = box_far * box_far
-    bcx, bcy = float(truth.box_position[0]), float(truth.box_position[1])
+    box_far2 = box_far * box_far if box_cones else -1.0
+    bcx, bcy = truth.box_position.tolist()
     bang = truth.box_angle
     ca, sa = math.cos(bang), math.sin(bang)
     half_box = truth.box_size / 2
@@ -183,101 +221,112 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
     lat_rows = None if flat_ambient else _lattice_rows(lat)
     top = lat.shape[0] - 1.000001
     level, variation, spacing = ambient.level, ambient.variation, ambient.spacing
-    light_groups, switches, motion_rows, needs_forward = d.light_groups, d.switches, d.motion_rows, d.needs_forward
     box_light = truth.box_light
-    contacts: list[list[tuple[float, float]]] | None = None
+    touches: dict[int, list[tuple[float, float]]] = {}
     if switches:
-        contacts = [[] for _ in range(n_all)]
         c = truth.contacts
         for r, nx, ny in zip(c.robot.tolist(), c.nx.tolist(), c.ny.tolist()):
-            contacts[r].append((nx, ny))
+            if r in touches:
+                touches[r].append((nx, ny))
+            else:
+                touches[r] = [(nx, ny)]
     if needs_forward:
         vxs, vys = truth.velocities.T.tolist()
+        cos_h = list(map(math.cos, heads))
+        sin_h = list(map(math.sin, heads))
         cmd = truth.command.tolist()
         dt = truth.dt
 
     cols = []
-    for i in idx.tolist():
+    base = 0
+    for j, i in enumerate(il):
         col = [0.0] * n_s
-        px, py, heading = xs[i], ys[i], hs[i]
-        ax = [math.cos(heading + o) for o in off]
-        ay = [math.sin(heading + o) for o in off]
+        px, py = xs[i], ys[i]
+        ax = cos_all[base : base + m]
+        ay = sin_all[base : base + m]
+        base += m
         t = [INF] * n_s
-        # Every other robot's centre from this one, and its squared distance.
-        rel = [(x - px, y - py, (x - px) * (x - px) + (y - py) * (y - py)) for x, y in points]
-        del rel[i]
+        if need_rel:
+            # Every other robot's centre from this one, and its squared distance.
+            rel = [(rx := x - px, ry := y - py, rx * rx + ry * ry) for x, y in points]
+            del rel[i]
 
         if see_robots:
             for dx, dy, d2 in rel:
                 if d2 > reach2:
                     continue
                 dist = math.hypot(dx, dy)
-                for k, lim2, loud in robot_sensors:
+                for k, u, lim2, loud, c_h, s_h, rng_k in robot_sensors:
                     if d2 > lim2:
                         continue
-                    along_axis = dx * ax[k] + dy * ay[k]
-                    across = abs(dx * ay[k] - dy * ax[k])
-                    if along_axis >= dist * ch[k]:
+                    a_x, a_y = ax[u], ay[u]
+                    along_axis = dx * a_x + dy * a_y
+                    across = abs(dx * a_y - dy * a_x)
+                    if along_axis >= dist * c_h:
                         tk = dist - RADIUS
                     else:
-                        cos_b = along_axis * ch[k] + across * sh[k]
-                        sin_b = across * ch[k] - along_axis * sh[k]
+                        cos_b = along_axis * c_h + across * s_h
+                        sin_b = across * c_h - along_axis * s_h
                         if cos_b > 0 and sin_b <= RADIUS:
                             rest = R2 - sin_b * sin_b
                             tk = cos_b - math.sqrt(rest if rest > 0.0 else 0.0)
                         else:
                             continue
                     if loud:
-                        col[k] += _prox(tk, rng[k])
+                        col[k] += _prox(tk, rng_k)
                     elif tk < t[k]:
                         t[k] = tk
 
-        edge = min(px, size - px, py, size - py)
-        if obstacle_rows and edge <= wall_reach:
-            faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))
-            for k, lim in wall_sensors:
-                if edge - RADIUS > rng[k]:
-                    continue
-                best = t[k]
-                edges_k = (
-                    (ax[k] * ce[k] + ay[k] * sh[k], ay[k] * ce[k] - ax[k] * sh[k]),
-                    (ax[k] * ce[k] - ay[k] * sh[k], ay[k] * ce[k] + ax[k] * sh[k]),
-                )
-                for dw, nx, ny in faces:
-                    if dw > lim:
-                        continue  # seen at >= dw (edge rays: dw / cos), beyond range: reads 0 either way
-                    if nx * ax[k] + ny * ay[k] >= ch[k] and dw < best:
-                        best = dw
-                    for ex, ey in edges_k:
-                        c = nx * ex + ny * ey
-                        if c > 1e-12 and dw / c < best:
-                            best = dw / c
-                t[k] = best
+        if wall_sensors:
+            # The nearest wall's distance (min(), without the call: ties are equal values).
+            edge = px if px < size - px else size - px
+            if py < edge:
+                edge = py
+            if size - py < edge:
+                edge = size - py
+            if edge <= wall_reach:
+                faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))
+                for k, u, lim, rng_k, c_h, c_e, s_h in wall_sensors:
+                    if edge - RADIUS > rng_k:
+                        continue
+                    a_x, a_y = ax[u], ay[u]
+                    best = t[k]
+                    edges_k = ((a_x * c_e + a_y * s_h, a_y * c_e - a_x * s_h), (a_x * c_e - a_y * s_h, a_y * c_e + a_x * s_h))
+                    for dw, nx, ny in faces:
+                        if dw > lim:
+                            continue  # seen at >= dw (edge rays: dw / cos), beyond range: reads 0 either way
+                        if nx * a_x + ny * a_y >= c_h and dw < best:
+                            best = dw
+                        for ex, ey in edges_k:
+                            c = nx * ex + ny * ey
+                            if c > 1e-12 and dw / c < best:
+                                best = dw / c
+                    t[k] = best
 
         lit = []  # (rows, tb, qx, qy): light rows that see the lit box, by cone
         dcx, dcy = px - bcx, py - bcy
         dc2 = dcx * dcx + dcy * dcy
-        if box_rows and dc2 <= box_far2:
+        if dc2 <= box_far2:
             ox, oy = ca * dcx + sa * dcy, ca * dcy - sa * dcx
             cx = -half_box if ox < -half_box else (half_box if ox > half_box else ox)
             cy = -half_box if oy < -half_box else (half_box if oy > half_box else oy)
             vx, vy = cx - ox, cy - oy
             dist = math.hypot(vx, vy)
             wx, wy = ca * vx - sa * vy, sa * vx + ca * vy
-            for k, reach_k, rows, obstacle_only in box_cones:
+            for u, reach_k, obstacle_only, c_h, c_e, s_h, rows, obstacles in box_cones:
                 if dist - RADIUS > reach_k:
                     continue  # every point of the box is out of these sensors' range
                 if obstacle_only:
                     # Nothing of the box is nearer than ``dist`` (an edge-ray
                     # hit only up to rounding, hence the slack): a sensor that
                     # already sees a robot or wall that close cannot change.
-                    for r in rows:
+                    for r in obstacles:
                         if t[r] > dist - slack:
                             break
                     else:
                         continue
-                a_x, a_y, c_e, s_h = ax[k], ay[k], ce[k], sh[k]
-                if dist == 0 or wx * a_x + wy * a_y >= dist * ch[k]:
+                a_x, a_y = ax[u], ay[u]
+                if dist == 0 or wx * a_x + wy * a_y >= dist * c_h:
                     tb, qx, qy = dist, px + wx, py + wy  # no edge ray can come closer
                 else:
                     if c_e > 0.0 and dc2 > bound2:
@@ -307,27 +356,30 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                         if te < tb:
                             tb, qx, qy = te, px + te * ex, py + te * ey
                 seen = None
-                for r in rows:
-                    if dist - RADIUS > rng[r]:
+                for r, rng_r, is_obstacle in rows:
+                    if dist - RADIUS > rng_r:
                         continue
-                    if r in obstacle:
+                    if is_obstacle:
                         if tb < t[r]:
                             t[r] = tb
-                    elif tb - RADIUS <= rng[r]:
+                    elif tb - RADIUS <= rng_r:
                         if seen is None:
                             seen = []
                             lit.append((seen, tb, qx, qy))
-                        seen.append(r)
+                        seen.append((r, rng_r))
 
-        for k in nearest_rows:
-            col[k] = _prox(t[k], rng[k])
+        for k, rng_k in nearest:
+            tk = t[k]
+            if tk != INF:  # nothing seen reads 0.0, as the list starts
+                col[k] = _prox(tk, rng_k)
 
-        for k, rows in light_groups:
-            if flat_ambient:
-                value = level
-            else:
-                x = px + RADIUS * ax[k]
-                y = py + RADIUS * ay[k]
+        if flat_ambient:
+            for r in light_rows:
+                col[r] = level
+        else:
+            for u, rows in light_groups:
+                x = px + RADIUS * ax[u]
+                y = py + RADIUS * ay[u]
                 gx, gy = x / spacing, y / spacing
                 gx = 0.0 if gx < 0.0 else (top if gx > top else gx)  # min(max(., 0), top), without the calls
                 gy = 0.0 if gy < 0.0 else (top if gy > top else gy)
@@ -342,16 +394,15 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                     low = lat.item(ix, iy) * fx0 + lat.item(ix + 1, iy) * fx
                     high = lat.item(ix, iy + 1) * fx0 + lat.item(ix + 1, iy + 1) * fx
                 value = level + variation * (low * (1 - fy) + high * fy)
-            for r in rows:
-                col[r] = value
-        for rows, tb, qx, qy in lit:
+                for r in rows:
+                    col[r] = value
+        for seen, tb, qx, qy in lit:
             # One sight line per cone: rows sharing it share its shade.
             sx, sy = qx - px, qy - py
             length2 = max(sx * sx + sy * sy, 1e-300)
             # A robot farther than the sight line's length + a radius cannot touch it.
             near = (math.sqrt(length2) + RADIUS) * (1.0 + BOUND_SLACK) + BOUND_SLACK
             near2 = near * near
-            shaded = False
             for cx, cy, c2 in rel:
                 if c2 > near2:
                     continue
@@ -359,23 +410,26 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                 s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
                 mx, my = cx - s * sx, cy - s * sy
                 if mx * mx + my * my < R2:
-                    shaded = True
-                    break
-            if not shaded:
-                for r in rows:
-                    col[r] += box_light * _prox(tb, rng[r])
+                    break  # shaded
+            else:
+                for r, rng_r in seen:
+                    col[r] += box_light * _prox(tb, rng_r)
 
         if needs_forward:
-            forward = (vxs[i] * math.cos(heading) + vys[i] * math.sin(heading)) * dt
+            forward = (vxs[i] * cos_h[j] + vys[i] * sin_h[j]) * dt
             for k in motion_rows:
                 col[k] = forward
-        if contacts is not None:
-            touching = contacts[i]
-            for k, back, threshold in switches:
-                hit = back and forward < min(0.0, cmd[i]) - threshold
-                if not hit:
+        if switches:
+            touching = touches.get(i, ())
+            for k, o, back, threshold, c_h in switches:
+                hit = False
+                if back:
+                    c = cmd[i]
+                    hit = forward < (c if c < 0.0 else 0.0) - threshold  # min(0.0, c), without the call
+                if not hit and touching:
+                    a_x, a_y = math.cos(hs[i] + o), math.sin(hs[i] + o)
                     for nx, ny in touching:
-                        if nx * ax[k] + ny * ay[k] >= ch[k]:
+                        if nx * a_x + ny * a_y >= c_h:
                             hit = True
                             break
                 col[k] = 1.0 if hit else 0.0
