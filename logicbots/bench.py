@@ -2,8 +2,11 @@
 
 Why: whether a 10,000-robot sweep takes minutes or hours depends on the
 machine; users run this to find out, and the numbers in the README come from
-it.  Timing uses ``time.perf_counter`` (the only place the wall clock is read
-— it never influences a result).
+it.  Timing uses :data:`clock`, this process's CPU time: the machine is
+often shared (two cores here), and CPU seconds leave out the time other jobs
+hold the processor, so the figures move far less with the load.  Everything
+measured is single-threaded, so on a quiet machine CPU and wall time agree.
+The clock never influences a result.
 
 Structure: a *section* is a function ``(quick: bool) -> dict`` registered in
 :data:`SECTIONS`.  Its dict has
@@ -36,6 +39,9 @@ from .sim.interpreter import Interpreter
 
 Section = Callable[[bool], dict]
 
+#: The benchmark clock: CPU seconds of this process (see the module docstring).
+clock = time.process_time
+
 #: The netlist the evaluator section measures first (when the file exists).
 REFERENCE_NETLIST = Path(__file__).resolve().parent.parent / "netlists" / "avoid_goal_find.net"
 LANES = (1, 100, 10_000, 1_000_000)
@@ -53,19 +59,19 @@ def rate(fn: Callable[[], object], work: float, min_time: float, repeats: int = 
     """``work`` units per call of ``fn``; best of ``repeats`` batches of >= ``min_time`` s."""
     calls = 1
     while True:  # grow the batch until it takes min_time
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(calls):
             fn()
-        dt = time.perf_counter() - t0
+        dt = clock() - t0
         if dt >= min_time:
             break
         calls = max(calls * 2, int(calls * min_time / max(dt, 1e-9) * 1.2))
     best = work * calls / dt
     for _ in range(repeats - 1):
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(calls):
             fn()
-        best = max(best, work * calls / (time.perf_counter() - t0))
+        best = max(best, work * calls / (clock() - t0))
     return best
 
 
@@ -75,13 +81,13 @@ def ticks_per_second(tick: Callable[[], object], min_time: float, max_ticks: int
     One untimed call first: the first tick digests sensor plans and allocates.
     """
     tick()
-    ticks, t0 = 0, time.perf_counter()
+    ticks, t0 = 0, clock()
     while ticks < max_ticks:
         tick()
         ticks += 1
-        if time.perf_counter() - t0 >= min_time:
+        if clock() - t0 >= min_time:
             break
-    return ticks / (time.perf_counter() - t0)
+    return ticks / (clock() - t0)
 
 
 def random_netlist(
@@ -292,6 +298,7 @@ def run(quick: bool = False, only: list[str] | None = None) -> dict:
             "numpy": np.__version__,
             "platform": platform.platform(),
             "processor": platform.machine(),
+            "clock": "CPU seconds of this process",
         },
         "sections": {},
     }
@@ -316,7 +323,7 @@ def format_report(result: dict) -> str:
     """The human table: machine line, then each section's table and notes."""
     m = result["machine"]
     out = [f"logicbots bench{' --quick' if result['quick'] else ''}: Python {m['python']}, "
-           f"numpy {m['numpy']}, {m['platform']}"]
+           f"numpy {m['numpy']}, {m['platform']}", f"rates per {m['clock']} (time.process_time)"]
     for section in result["sections"].values():
         out += ["", section["title"], "=" * len(section["title"])]
         rows = section.get("rows", [])

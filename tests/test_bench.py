@@ -41,7 +41,7 @@ def test_bench_json_structure(tiny, capsys):
     captured = capsys.readouterr()
     result = json.loads(captured.out)  # exactly one JSON object on stdout
     assert result["quick"] is True
-    assert set(result["machine"]) == {"python", "numpy", "platform", "processor"}
+    assert set(result["machine"]) == {"python", "numpy", "platform", "processor", "clock"}
     assert set(result["sections"]) == {name for name, _ in bench.SECTIONS}
     check_evaluator_section(result["sections"]["evaluator"], pyrtl=True)
     assert "bench: section evaluator" in captured.err

@@ -7,7 +7,7 @@ tool.  ABC's two-level form is ``collapse`` (global BDDs) then ``sop``
 (Minato–Morreale irredundant SOP); ``sop -d`` forces the positive polarity,
 plain ``sop`` lets ABC pick the phase per node — compared with our
 active-high cover and with our best-polarity cover (what the chip uses).
-Timing uses ``time.perf_counter`` and never influences a result.
+Timing uses ``logicbots.bench.clock`` (CPU time) and never influences a result.
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ from __future__ import annotations
 import shutil
 import subprocess
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
+from ..bench import clock
 from ..errors import LogicbotsError
 from ..ir import Netlist
 from .boolfunc import BoolFunc, cube_bits, minterms
@@ -113,9 +113,9 @@ def _fit_time(netlist: Netlist, quick: bool) -> float:
     reps = 3 if quick else 10
     best = float("inf")
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0 = clock()
         export_netlist(netlist)
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, clock() - t0)
     return best
 
 
@@ -127,10 +127,10 @@ def pal_bench(quick: bool) -> dict:
     funcs = _functions(quick, rng)
     ours_high, ours_best, t_min = [], [], []
     for _, _, f in funcs:
-        t0 = time.perf_counter()
+        t0 = clock()
         high = minimise(f)
         _, best = choose_polarity(high, minimise(f.complement()))
-        t_min.append(time.perf_counter() - t0)
+        t_min.append(clock() - t0)
         ours_high.append(high.terms)
         ours_best.append(best.terms)
     abc_pos = _abc_terms([f for _, _, f in funcs], positive_only=True)
