@@ -16,7 +16,8 @@ Why it is built this way (DESIGN.md §3):
   them, so it can be pushed over the edge line — the paper's "pushed off the
   edge of the world"; the run finishes when the box's centre leaves the arena.
 * All body state moves through ``pymunk.batch`` (one numpy buffer for every
-  body, rows in insertion order: box, robots, control bodies); contacts come
+  body, rows in insertion order: box, robots, control bodies; columns where
+  ``get_body_layout`` puts them, as pymunk 7.4 moved the angle); contacts come
   from ``get_space_arbiters``.  The space is single-threaded, never sleeps and
   steps with a fixed dt, so a run is reproducible bit for bit.
 """
@@ -50,6 +51,26 @@ _STATE = pb.BodyFields.POSITION | pb.BodyFields.ANGLE | pb.BodyFields.VELOCITY |
 _VEL = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 _ARB_INT = pb.ArbiterFields.BODY_A_ID | pb.ArbiterFields.BODY_B_ID | pb.ArbiterFields.CONTACT_COUNT
 _ARB = _ARB_INT | pb.ArbiterFields.NORMAL  # (an enum flag OR costs ~0.5 us: not per tick)
+
+
+def _position_angle_columns() -> tuple[slice, int]:
+    """Where position and angle sit in a ``_STATE`` row of ``get_space_bodies``.
+
+    pymunk 7.3 packs x, y, angle; 7.4 packs angle, x, y and says to ask
+    ``get_body_layout`` rather than hard-code it.  Both put velocity and spin
+    in columns 3-5, the layout ``_vel`` is written back in; checked, not trusted.
+    """
+    if not hasattr(pb, "get_body_layout"):  # pymunk 7.3
+        return slice(0, 2), 2
+    F = pb.BodyFields
+    layout = pb.get_body_layout(_STATE)
+    if (layout[F.VELOCITY][0], layout[F.ANGULAR_VELOCITY][0], layout.float_stride) != (3, 5, 6):
+        raise RuntimeError("pymunk.batch no longer packs velocity and spin in columns 3-5")
+    x = layout[F.POSITION][0]
+    return slice(x, x + 2), layout[F.ANGLE][0]
+
+
+_POS, _ANGLE = _position_angle_columns()
 
 
 @dataclass(frozen=True)
@@ -284,13 +305,13 @@ class World:
             buf.clear()
             pb.get_space_bodies(self.space, _STATE, buf)
             st = np.frombuffer(buf.float_buf()).reshape(-1, 6).copy()  # one copy; views below
-            self.positions = st[self._rows_robot, 0:2]
-            self.headings = st[self._rows_robot, 2]
+            self.positions = st[self._rows_robot, _POS]
+            self.headings = st[self._rows_robot, _ANGLE]
             self.velocities = st[self._rows_robot, 3:5]
             self.spins = st[self._rows_robot, 5]
             self._vel[:] = st[:, 3:6]
-            self.box_position = st[0, 0:2]
-            self.box_angle = float(st[0, 2])
+            self.box_position = st[0, _POS]
+            self.box_angle = float(st[0, _ANGLE])
         else:
             self.positions = np.array([tuple(b.position) for b in self.robots]).reshape(n, 2)
             self.headings = np.array([b.angle for b in self.robots])
