@@ -214,3 +214,28 @@ def test_scalar_path_matches_the_numpy_path_on_random_scenes(case):
         world.drive(speeds[0], speeds[1])
         world.step()
     assert nonzero > 30 * n * 3  # the scenes are not empty
+
+
+def test_scalar_kernel_shares_axes_but_keeps_signed_zero_offsets_apart():
+    # The digest takes cos/sin once per distinct axis; +0.0 and -0.0 stay two
+    # axes (heading -0.0 plus either gives a different sin).  Readings still
+    # match the numpy path, robot by robot, for robots facing each other.
+    from logicbots.world.scalar import _digest, sense_scalar
+    from logicbots.world.sensing import sense_fast
+
+    w = posed((5, 5, 0), (6.2, 5, math.pi), (5, 6.5, -math.pi / 2))
+    specs = [
+        spec("robot", 0.0, 40, 3),
+        spec("acoustic", -0.0, 360, 3),
+        spec("infrared", 0.0, 90, 1.5),
+        spec("light", 25, 30, 6),
+        spec("light", 25, 30, 0.5),
+    ]
+    plan = w._plan(specs)
+    assert len(_digest(plan).offsets) == 3  # 0.0, -0.0, 25 degrees
+    idx = np.arange(3)
+    a = sense_scalar(plan, w.truth(), w.ambient, idx)
+    b = sense_fast(plan, w.truth(), w.ambient, idx)
+    assert np.abs(a - b).max() < 1e-12
+    assert a[0, 0] == pytest.approx(1 - 0.2 / 3)  # the robot 1.2 ahead: gap 0.2 of 3
+    assert a[1, 0] == pytest.approx((1 - 0.2 / 3) + (1 - 0.5 / 3))  # both others heard

@@ -12,7 +12,11 @@ on random scenes.
 
 Speed without changing a bit: everything that depends only on the sensor
 list is digested once per :class:`~logicbots.world.sensing.Plan`
-(:class:`_Digest`), and sensors sharing a cone share its box geometry and
+(:class:`_Digest`), which also writes the per-robot loop out as Python
+source with the sensors unrolled and their constants inlined
+(:func:`_kernel_source`, compiled once per plan): the same expressions in the
+same order, minus the interpreter's loops over sensor tuples.  Sensors on one
+axis share its cos and sin, sensors sharing a cone share its box geometry and
 ambient sample.  The early-outs only skip work whose result would be thrown
 away — a box whose bounding circle misses a cone, the edge ray on the far
 side of the box's nearest point, a box farther than what an obstacle sensor
@@ -73,7 +77,7 @@ def _prox(t: float, rng: float) -> float:
 
 
 class _Digest:
-    """A plan's arrays as Python lists and per-sensor constants, made once per plan.
+    """A plan's per-sensor constants and its compiled kernel, made once per plan (of one sensor or more).
 
     The plan is reused every tick, so none of this is worth recomputing per
     call; building it costs a few hundred microseconds once.  Each per-sensor
@@ -152,6 +156,241 @@ class _Digest:
         self.motion_rows = plan.motion_rows.tolist()
         self.needs_forward = bool(self.motion_rows) or any(back for _, _, back, _, _ in self.switches)
         self.offsets = [o for o, _ in axes]
+        self.source = _kernel_source(self)
+        scope = {"INF": INF, "hypot": math.hypot, "sqrt": math.sqrt, "cos": math.cos, "sin": math.sin, "ray_box": _ray_box}
+        exec(compile(self.source, "<scalar sensing kernel>", "exec"), scope)
+        self.kernel = scope["kernel"]
+
+
+def _kernel_source(d: "_Digest") -> str:
+    """The per-robot loop for ``d``'s sensors as Python source, sensors unrolled.
+
+    Every constant is written as its ``repr`` (which reads back as the same
+    float) and every expression is the generic loop's, in the same order, so
+    the kernel computes the same bits; what it saves is the interpreter's
+    work of looping over sensors, unpacking their tuples and indexing lists.
+    """
+    out: list[str] = []
+
+    def emit(depth: int, line: str) -> None:
+        out.append("    " * depth + line)
+
+    def prox(depth: int, target: str, t: str, rng: float, scale: str = "") -> None:
+        # ``_prox`` written out, assigned (target = ...) or added (target += ...).
+        emit(depth, f"gap = {t} - 0.5")
+        emit(depth, "if gap < 0.0:")
+        emit(depth + 1, "gap = 0.0")
+        emit(depth, f"{target}{scale}(1.0 - gap / {rng!r} if gap <= {rng!r} else 0.0)")
+
+    n_s, m = d.n_s, len(d.offsets)
+    cs = [f"val{k}" for k in range(n_s)]
+    ax = [f"a{u}x" for u in range(m)]
+    ay = [f"a{u}y" for u in range(m)]
+    t_rows = sorted({k for k, _ in d.nearest} | {k for k, *_ in d.wall_sensors})
+    light_cones = [q for q, cone in enumerate(d.box_cones) if not cone[2]]
+    emit(0, "def kernel(il, xs, ys, cos_all, sin_all, points, box, field, touches, motion):")
+    emit(1, "bcx, bcy, ca, sa, half_box, bound, bound2, box_far2, slack, size, box_light = box")
+    emit(1, "flat, level, variation, spacing, top, lat_rows, lat = field")
+    emit(1, "hs, cos_h, sin_h, vxs, vys, cmd, dt = motion")
+    emit(1, "cols = []")
+    emit(1, "b = 0")
+    emit(1, "for j, i in enumerate(il):")
+    emit(2, "px = xs[i]")
+    emit(2, "py = ys[i]")
+    if m:
+        emit(2, f"{', '.join(ax)}, = cos_all[b : b + {m}]")
+        emit(2, f"{', '.join(ay)}, = sin_all[b : b + {m}]")
+        emit(2, f"b += {m}")
+    emit(2, " = ".join(cs) + " = 0.0")
+    if t_rows:
+        emit(2, " = ".join(f"t{k}" for k in t_rows) + " = INF")
+    if d.robot_sensors or light_cones:
+        # Every other robot's centre from this one, and its squared distance.
+        emit(2, "rel = [(rx := x - px, ry := y - py, rx * rx + ry * ry) for x, y in points]")
+        emit(2, "del rel[i]")
+    if d.robot_sensors:
+        emit(2, "for dx, dy, d2 in rel:")
+        emit(3, f"if d2 > {d.reach2!r}:")
+        emit(4, "continue")
+        emit(3, "dist = hypot(dx, dy)")
+        for k, u, lim2, loud, c_h, s_h, rng_k in d.robot_sensors:
+            # (d2 is within the widest sensor's limit already.)
+            emit(3, "if True:" if lim2 == d.reach2 else f"if not d2 > {lim2!r}:")
+            emit(4, f"along_axis = dx * {ax[u]} + dy * {ay[u]}")
+            emit(4, f"across = abs(dx * {ay[u]} - dy * {ax[u]})")
+            emit(4, f"if along_axis >= dist * {c_h!r}:")
+            emit(5, "tk = dist - 0.5")
+            emit(4, "else:")
+            emit(5, f"cos_b = along_axis * {c_h!r} + across * {s_h!r}")
+            emit(5, f"sin_b = across * {c_h!r} - along_axis * {s_h!r}")
+            emit(5, "if cos_b > 0 and sin_b <= 0.5:")
+            emit(6, "rest = 0.25 - sin_b * sin_b")
+            emit(6, "tk = cos_b - sqrt(rest if rest > 0.0 else 0.0)")
+            emit(5, "else:")
+            emit(6, "tk = INF  # unseen: changes neither a nearest distance nor (as prox 0.0) a sum")
+            if loud:
+                emit(4, "if tk != INF:")
+                prox(5, f"val{k}", "tk", rng_k, " += ")
+            else:
+                emit(4, f"if tk < t{k}:")
+                emit(5, f"t{k} = tk")
+    if d.wall_sensors:
+        emit(2, "edge = px if px < size - px else size - px  # min(), without the call: ties are equal values")
+        emit(2, "if py < edge:")
+        emit(3, "edge = py")
+        emit(2, "if size - py < edge:")
+        emit(3, "edge = size - py")
+        emit(2, f"if edge <= {d.wall_reach!r}:")
+        emit(3, "faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))")
+        for k, u, lim, rng_k, c_h, c_e, s_h in d.wall_sensors:
+            x, y = ax[u], ay[u]
+            emit(3, f"if not edge - 0.5 > {rng_k!r}:")
+            emit(4, f"best = t{k}")
+            emit(4, f"edges_k = (({x} * {c_e!r} + {y} * {s_h!r}, {y} * {c_e!r} - {x} * {s_h!r}), "
+                    f"({x} * {c_e!r} - {y} * {s_h!r}, {y} * {c_e!r} + {x} * {s_h!r}))")
+            emit(4, "for dw, nx, ny in faces:")
+            emit(5, f"if dw > {lim!r}:")
+            emit(6, "continue")
+            emit(5, f"if nx * {x} + ny * {y} >= {c_h!r} and dw < best:")
+            emit(6, "best = dw")
+            emit(5, "for ex, ey in edges_k:")
+            emit(6, "c = nx * ex + ny * ey")
+            emit(6, "if c > 1e-12 and dw / c < best:")
+            emit(7, "best = dw / c")
+            emit(4, f"t{k} = best")
+    for q in light_cones:
+        emit(2, " = ".join(f"see{r}" for r, _, obst in d.box_cones[q][6] if not obst) + " = False")
+    if d.box_cones:
+        emit(2, "dcx = px - bcx")
+        emit(2, "dcy = py - bcy")
+        emit(2, "dc2 = dcx * dcx + dcy * dcy")
+        emit(2, "if dc2 <= box_far2:")
+        emit(3, "ox = ca * dcx + sa * dcy")
+        emit(3, "oy = ca * dcy - sa * dcx")
+        emit(3, "cx = -half_box if ox < -half_box else (half_box if ox > half_box else ox)")
+        emit(3, "cy = -half_box if oy < -half_box else (half_box if oy > half_box else oy)")
+        emit(3, "vx = cx - ox")
+        emit(3, "vy = cy - oy")
+        emit(3, "dist = hypot(vx, vy)")
+        emit(3, "wx = ca * vx - sa * vy")
+        emit(3, "wy = sa * vx + ca * vy")
+        for q, (u, reach_k, obstacle_only, c_h, c_e, s_h, rows, obstacles) in enumerate(d.box_cones):
+            x, y = ax[u], ay[u]
+            emit(3, f"if not dist - 0.5 > {reach_k!r}:")
+            if obstacle_only:
+                # A sensor that already sees something nearer than the box cannot change.
+                emit(4, "if " + " or ".join(f"t{r} > dist - slack" for r in obstacles) + ":")
+            else:
+                emit(4, "if True:")
+            emit(5, f"if dist == 0 or wx * {x} + wy * {y} >= dist * {c_h!r}:")
+            emit(6, "tb = dist")
+            emit(6, "qx = px + wx")
+            emit(6, "qy = py + wy")
+            emit(6, "seen = True")
+            emit(5, "else:")
+            emit(6, "seen = True")
+            if c_e > 0.0:
+                emit(6, "if dc2 > bound2:  # misses the box's bounding circle: neither edge ray can hit")
+                emit(7, f"along = -(dcx * {x} + dcy * {y})")
+                emit(7, f"across = abs(dcy * {x} - dcx * {y})")
+                emit(7, f"seen = not (along * {c_e!r} + across * {s_h!r} < 0.0 or across * {c_e!r} - along * {s_h!r} > bound)")
+            emit(6, "if seen:")
+            emit(7, "tb = INF")
+            emit(7, "qx = px + wx")
+            emit(7, "qy = py + wy")
+            emit(7, f"inside = {-BOUND_SLACK!r} * (1.0 + dist)")
+            for sign, test in (("+-", "wx * ey - wy * ex"), ("-+", "wy * ex - wx * ey")):
+                emit(7, f"ex = {x} * {c_e!r} {sign[0]} {y} * {s_h!r}")
+                emit(7, f"ey = {y} * {c_e!r} {sign[1]} {x} * {s_h!r}")
+                emit(7, f"if {test} >= inside:")
+                emit(8, "te = ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)")
+                emit(8, "if te < tb:")
+                emit(9, "tb = te")
+                emit(9, "qx = px + te * ex")
+                emit(9, "qy = py + te * ey")
+            emit(5, "if seen:")
+            if not obstacle_only:
+                emit(6, f"tb{q} = tb")
+                emit(6, f"qx{q} = qx")
+                emit(6, f"qy{q} = qy")
+            for r, rng_r, is_obstacle in rows:
+                emit(6, f"if not dist - 0.5 > {rng_r!r}:")
+                if is_obstacle:
+                    emit(7, f"if tb < t{r}:")
+                    emit(8, f"t{r} = tb")
+                else:
+                    emit(7, f"see{r} = tb - 0.5 <= {rng_r!r}")
+    for k, rng_k in d.nearest:
+        prox(2, f"val{k}", f"t{k}", rng_k, " = ")
+    if d.light_groups:
+        emit(2, "if flat:")
+        emit(3, " = ".join(f"val{r}" for r in d.light_rows) + " = level")
+        emit(2, "else:")
+        for u, rows in d.light_groups:
+            emit(3, f"gx = (px + 0.5 * {ax[u]}) / spacing")
+            emit(3, f"gy = (py + 0.5 * {ay[u]}) / spacing")
+            emit(3, "gx = 0.0 if gx < 0.0 else (top if gx > top else gx)  # min(max(., 0), top), without the calls")
+            emit(3, "gy = 0.0 if gy < 0.0 else (top if gy > top else gy)")
+            emit(3, "ix = int(gx)")
+            emit(3, "iy = int(gy)")
+            emit(3, "fx = gx - ix")
+            emit(3, "fy = gy - iy")
+            emit(3, "fx0 = 1 - fx")
+            emit(3, "if lat_rows is not None:")
+            emit(4, "row0 = lat_rows[ix]")
+            emit(4, "row1 = lat_rows[ix + 1]")
+            emit(4, "low = row0[iy] * fx0 + row1[iy] * fx")
+            emit(4, "high = row0[iy + 1] * fx0 + row1[iy + 1] * fx")
+            emit(3, "else:")
+            emit(4, "low = lat.item(ix, iy) * fx0 + lat.item(ix + 1, iy) * fx")
+            emit(4, "high = lat.item(ix, iy + 1) * fx0 + lat.item(ix + 1, iy + 1) * fx")
+            emit(3, " = ".join(f"val{r}" for r in rows) + " = level + variation * (low * (1 - fy) + high * fy)")
+    for q in light_cones:
+        lights = [(r, rng_r) for r, rng_r, obst in d.box_cones[q][6] if not obst]
+        # One sight line per cone: rows sharing it share its shade.
+        emit(2, "if " + " or ".join(f"see{r}" for r, _ in lights) + ":")
+        emit(3, f"sx = qx{q} - px")
+        emit(3, f"sy = qy{q} - py")
+        emit(3, "length2 = sx * sx + sy * sy")
+        emit(3, "if 1e-300 > length2:  # max(length2, 1e-300), without the call")
+        emit(4, "length2 = 1e-300")
+        emit(3, f"near = (sqrt(length2) + 0.5) * {1.0 + BOUND_SLACK!r} + {BOUND_SLACK!r}")
+        emit(3, "near2 = near * near")
+        emit(3, "for cx, cy, c2 in rel:")
+        emit(4, "if c2 > near2:")
+        emit(5, "continue")
+        emit(4, "s = (cx * sx + cy * sy) / length2")
+        emit(4, "s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)")
+        emit(4, "mx = cx - s * sx")
+        emit(4, "my = cy - s * sy")
+        emit(4, "if mx * mx + my * my < 0.25:")
+        emit(5, "break  # shaded")
+        emit(3, "else:")
+        for r, rng_r in lights:
+            emit(4, f"if see{r}:")
+            prox(5, f"val{r}", f"tb{q}", rng_r, " += box_light * ")
+    if d.needs_forward:
+        emit(2, "forward = (vxs[i] * cos_h[j] + vys[i] * sin_h[j]) * dt")
+        for k in d.motion_rows:
+            emit(2, f"val{k} = forward")
+    if d.switches:
+        emit(2, "touching = touches.get(i)")
+        for k, o, back, threshold, c_h in d.switches:
+            emit(2, "hit = False")
+            if back:
+                emit(2, "c = cmd[i]")
+                emit(2, f"hit = forward < (c if c < 0.0 else 0.0) - {threshold!r}  # min(0.0, c), without the call")
+            emit(2, "if not hit and touching:")
+            emit(3, f"a_x = cos(hs[i] + {o!r})")
+            emit(3, f"a_y = sin(hs[i] + {o!r})")
+            emit(3, "for nx, ny in touching:")
+            emit(4, f"if nx * a_x + ny * a_y >= {c_h!r}:")
+            emit(5, "hit = True")
+            emit(5, "break")
+            emit(2, f"val{k} = 1.0 if hit else 0.0")
+    emit(2, f"cols.append(({', '.join(cs)},))")
+    emit(1, "return cols")
+    return "\n".join(out) + "\n"
 
 
 _DIGESTS: dict[int, _Digest] = {}
@@ -182,256 +421,70 @@ def _lattice_rows(lattice: np.ndarray) -> list | None:
 
 def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) -> np.ndarray:
     """Readings (len(specs), len(idx)), equal to ``sensing.sense_fast`` to rounding."""
-    d = _digest(plan)
-    n_s = d.n_s
+    n_s = len(plan.specs)
     if len(idx) == 0 or n_s == 0:
         return np.zeros((n_s, len(idx)))
+    d = _digest(plan)
     il = idx.tolist()
     xs, ys = truth.positions.T.tolist()
     hs = truth.headings.tolist()
     heads = [hs[i] for i in il]
     # cos and sin of every queried robot's distinct sensor axes, robot by robot.
     offsets = d.offsets
-    m = len(offsets)
     angles = [h + o for h in heads for o in offsets]
-    cos_all = list(map(math.cos, angles))
-    sin_all = list(map(math.sin, angles))
-    n_all = len(xs)
-    robot_sensors, nearest, reach2 = d.robot_sensors, d.nearest, d.reach2
-    box_cones, wall_sensors, wall_reach = d.box_cones, d.wall_sensors, d.wall_reach
-    light_groups, light_rows = d.light_groups, d.light_rows
-    switches, motion_rows, needs_forward = d.switches, d.motion_rows, d.needs_forward
-    see_robots = bool(robot_sensors) and n_all > 1
-    # Other robots' offsets are needed by robot cones and by the lit box's sight lines.
-    need_rel = see_robots or (bool(light_rows) and n_all > 1)
-    points = list(zip(xs, ys)) if need_rel else []
-    rel: list[tuple[float, float, float]] = []
     box_far = truth.box_size * math.sqrt(0.5) + d.box_range + RADIUS
-    box_far2 = box_far * box_far if box_cones else -1.0
-    bcx, bcy = truth.box_position.tolist()
-    bang = truth.box_angle
-    ca, sa = math.cos(bang), math.sin(bang)
     half_box = truth.box_size / 2
     bound = half_box * math.sqrt(2.0) * (1.0 + BOUND_SLACK) + BOUND_SLACK  # the box's bounding circle
-    bound2 = bound * bound
+    bcx, bcy = truth.box_position.tolist()
     size = truth.arena_size
-    slack = BOUND_SLACK * (1.0 + size)  # far above the rounding of lengths on this scale
-    flat_ambient = ambient.variation == 0
+    box = (
+        bcx,
+        bcy,
+        math.cos(truth.box_angle),
+        math.sin(truth.box_angle),
+        half_box,
+        bound,
+        bound * bound,
+        box_far * box_far,
+        BOUND_SLACK * (1.0 + size),  # far above the rounding of lengths on this scale
+        size,
+        truth.box_light,
+    )
+    flat = ambient.variation == 0
     lat = ambient.lattice
-    lat_rows = None if flat_ambient else _lattice_rows(lat)
-    top = lat.shape[0] - 1.000001
-    level, variation, spacing = ambient.level, ambient.variation, ambient.spacing
-    box_light = truth.box_light
+    field = (
+        flat,
+        ambient.level,
+        ambient.variation,
+        ambient.spacing,
+        lat.shape[0] - 1.000001,
+        None if flat else _lattice_rows(lat),
+        lat,
+    )
     touches: dict[int, list[tuple[float, float]]] = {}
-    if switches:
+    if d.switches:
         c = truth.contacts
         for r, nx, ny in zip(c.robot.tolist(), c.nx.tolist(), c.ny.tolist()):
             if r in touches:
                 touches[r].append((nx, ny))
             else:
                 touches[r] = [(nx, ny)]
-    if needs_forward:
+    motion = (hs, None, None, None, None, None, None)
+    if d.needs_forward:
         vxs, vys = truth.velocities.T.tolist()
         cos_h = list(map(math.cos, heads))
         sin_h = list(map(math.sin, heads))
-        cmd = truth.command.tolist()
-        dt = truth.dt
-
-    cols = []
-    base = 0
-    for j, i in enumerate(il):
-        col = [0.0] * n_s
-        px, py = xs[i], ys[i]
-        ax = cos_all[base : base + m]
-        ay = sin_all[base : base + m]
-        base += m
-        t = [INF] * n_s
-        if need_rel:
-            # Every other robot's centre from this one, and its squared distance.
-            rel = [(rx := x - px, ry := y - py, rx * rx + ry * ry) for x, y in points]
-            del rel[i]
-
-        if see_robots:
-            for dx, dy, d2 in rel:
-                if d2 > reach2:
-                    continue
-                dist = math.hypot(dx, dy)
-                for k, u, lim2, loud, c_h, s_h, rng_k in robot_sensors:
-                    if d2 > lim2:
-                        continue
-                    a_x, a_y = ax[u], ay[u]
-                    along_axis = dx * a_x + dy * a_y
-                    across = abs(dx * a_y - dy * a_x)
-                    if along_axis >= dist * c_h:
-                        tk = dist - RADIUS
-                    else:
-                        cos_b = along_axis * c_h + across * s_h
-                        sin_b = across * c_h - along_axis * s_h
-                        if cos_b > 0 and sin_b <= RADIUS:
-                            rest = R2 - sin_b * sin_b
-                            tk = cos_b - math.sqrt(rest if rest > 0.0 else 0.0)
-                        else:
-                            continue
-                    if loud:
-                        col[k] += _prox(tk, rng_k)
-                    elif tk < t[k]:
-                        t[k] = tk
-
-        if wall_sensors:
-            # The nearest wall's distance (min(), without the call: ties are equal values).
-            edge = px if px < size - px else size - px
-            if py < edge:
-                edge = py
-            if size - py < edge:
-                edge = size - py
-            if edge <= wall_reach:
-                faces = ((px, -1.0, 0.0), (size - px, 1.0, 0.0), (py, 0.0, -1.0), (size - py, 0.0, 1.0))
-                for k, u, lim, rng_k, c_h, c_e, s_h in wall_sensors:
-                    if edge - RADIUS > rng_k:
-                        continue
-                    a_x, a_y = ax[u], ay[u]
-                    best = t[k]
-                    edges_k = ((a_x * c_e + a_y * s_h, a_y * c_e - a_x * s_h), (a_x * c_e - a_y * s_h, a_y * c_e + a_x * s_h))
-                    for dw, nx, ny in faces:
-                        if dw > lim:
-                            continue  # seen at >= dw (edge rays: dw / cos), beyond range: reads 0 either way
-                        if nx * a_x + ny * a_y >= c_h and dw < best:
-                            best = dw
-                        for ex, ey in edges_k:
-                            c = nx * ex + ny * ey
-                            if c > 1e-12 and dw / c < best:
-                                best = dw / c
-                    t[k] = best
-
-        lit = []  # (rows, tb, qx, qy): light rows that see the lit box, by cone
-        dcx, dcy = px - bcx, py - bcy
-        dc2 = dcx * dcx + dcy * dcy
-        if dc2 <= box_far2:
-            ox, oy = ca * dcx + sa * dcy, ca * dcy - sa * dcx
-            cx = -half_box if ox < -half_box else (half_box if ox > half_box else ox)
-            cy = -half_box if oy < -half_box else (half_box if oy > half_box else oy)
-            vx, vy = cx - ox, cy - oy
-            dist = math.hypot(vx, vy)
-            wx, wy = ca * vx - sa * vy, sa * vx + ca * vy
-            for u, reach_k, obstacle_only, c_h, c_e, s_h, rows, obstacles in box_cones:
-                if dist - RADIUS > reach_k:
-                    continue  # every point of the box is out of these sensors' range
-                if obstacle_only:
-                    # Nothing of the box is nearer than ``dist`` (an edge-ray
-                    # hit only up to rounding, hence the slack): a sensor that
-                    # already sees a robot or wall that close cannot change.
-                    for r in obstacles:
-                        if t[r] > dist - slack:
-                            break
-                    else:
-                        continue
-                a_x, a_y = ax[u], ay[u]
-                if dist == 0 or wx * a_x + wy * a_y >= dist * c_h:
-                    tb, qx, qy = dist, px + wx, py + wy  # no edge ray can come closer
-                else:
-                    if c_e > 0.0 and dc2 > bound2:
-                        # A cone narrower than a half-plane that misses the
-                        # box's bounding circle: neither edge ray can hit.
-                        # (The circle's centre, seen from the apex, is -dc.)
-                        along = -(dcx * a_x + dcy * a_y)
-                        across = abs(dcy * a_x - dcx * a_y)
-                        if along * c_e + across * s_h < 0.0 or across * c_e - along * s_h > bound:
-                            continue
-                    tb, qx, qy = INF, px + wx, py + wy
-                    # The two edge rays: the axis turned by -half and by +half.
-                    # The nearest point in the cone lies on an edge whose line
-                    # has the box's overall nearest point w strictly outside
-                    # (from the minimum on the edge, moving toward w lowers the
-                    # distance along K, so it must leave the cone there), so an
-                    # edge with w clearly inside its line is never nearer.
-                    inside = -BOUND_SLACK * (1.0 + dist)
-                    ex, ey = a_x * c_e + a_y * s_h, a_y * c_e - a_x * s_h
-                    if wx * ey - wy * ex >= inside:
-                        te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
-                        if te < tb:
-                            tb, qx, qy = te, px + te * ex, py + te * ey
-                    ex, ey = a_x * c_e - a_y * s_h, a_y * c_e + a_x * s_h
-                    if wy * ex - wx * ey >= inside:
-                        te = _ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)
-                        if te < tb:
-                            tb, qx, qy = te, px + te * ex, py + te * ey
-                seen = None
-                for r, rng_r, is_obstacle in rows:
-                    if dist - RADIUS > rng_r:
-                        continue
-                    if is_obstacle:
-                        if tb < t[r]:
-                            t[r] = tb
-                    elif tb - RADIUS <= rng_r:
-                        if seen is None:
-                            seen = []
-                            lit.append((seen, tb, qx, qy))
-                        seen.append((r, rng_r))
-
-        for k, rng_k in nearest:
-            tk = t[k]
-            if tk != INF:  # nothing seen reads 0.0, as the list starts
-                col[k] = _prox(tk, rng_k)
-
-        if flat_ambient:
-            for r in light_rows:
-                col[r] = level
-        else:
-            for u, rows in light_groups:
-                x = px + RADIUS * ax[u]
-                y = py + RADIUS * ay[u]
-                gx, gy = x / spacing, y / spacing
-                gx = 0.0 if gx < 0.0 else (top if gx > top else gx)  # min(max(., 0), top), without the calls
-                gy = 0.0 if gy < 0.0 else (top if gy > top else gy)
-                ix, iy = int(gx), int(gy)
-                fx, fy = gx - ix, gy - iy
-                fx0 = 1 - fx
-                if lat_rows is not None:
-                    row0, row1 = lat_rows[ix], lat_rows[ix + 1]
-                    low = row0[iy] * fx0 + row1[iy] * fx
-                    high = row0[iy + 1] * fx0 + row1[iy + 1] * fx
-                else:
-                    low = lat.item(ix, iy) * fx0 + lat.item(ix + 1, iy) * fx
-                    high = lat.item(ix, iy + 1) * fx0 + lat.item(ix + 1, iy + 1) * fx
-                value = level + variation * (low * (1 - fy) + high * fy)
-                for r in rows:
-                    col[r] = value
-        for seen, tb, qx, qy in lit:
-            # One sight line per cone: rows sharing it share its shade.
-            sx, sy = qx - px, qy - py
-            length2 = max(sx * sx + sy * sy, 1e-300)
-            # A robot farther than the sight line's length + a radius cannot touch it.
-            near = (math.sqrt(length2) + RADIUS) * (1.0 + BOUND_SLACK) + BOUND_SLACK
-            near2 = near * near
-            for cx, cy, c2 in rel:
-                if c2 > near2:
-                    continue
-                s = (cx * sx + cy * sy) / length2
-                s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
-                mx, my = cx - s * sx, cy - s * sy
-                if mx * mx + my * my < R2:
-                    break  # shaded
-            else:
-                for r, rng_r in seen:
-                    col[r] += box_light * _prox(tb, rng_r)
-
-        if needs_forward:
-            forward = (vxs[i] * cos_h[j] + vys[i] * sin_h[j]) * dt
-            for k in motion_rows:
-                col[k] = forward
-        if switches:
-            touching = touches.get(i, ())
-            for k, o, back, threshold, c_h in switches:
-                hit = False
-                if back:
-                    c = cmd[i]
-                    hit = forward < (c if c < 0.0 else 0.0) - threshold  # min(0.0, c), without the call
-                if not hit and touching:
-                    a_x, a_y = math.cos(hs[i] + o), math.sin(hs[i] + o)
-                    for nx, ny in touching:
-                        if nx * a_x + ny * a_y >= c_h:
-                            hit = True
-                            break
-                col[k] = 1.0 if hit else 0.0
-        cols.append(col)
+        motion = (hs, cos_h, sin_h, vxs, vys, truth.command.tolist(), truth.dt)
+    cols = d.kernel(
+        il,
+        xs,
+        ys,
+        list(map(math.cos, angles)),
+        list(map(math.sin, angles)),
+        list(zip(xs, ys)),
+        box,
+        field,
+        touches,
+        motion,
+    )
     return np.array(cols, dtype=np.float64).T.copy()
