@@ -463,8 +463,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
     )
     touches: dict[int, list[tuple[float, float]]] = {}
     if d.switches:
-        c = truth.contacts
-        for r, nx, ny in zip(c.robot.tolist(), c.nx.tolist(), c.ny.tolist()):
+        for r, nx, ny in truth.contacts.rows:
             if r in touches:
                 touches[r].append((nx, ny))
             else:
