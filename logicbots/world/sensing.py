@@ -331,12 +331,16 @@ def walls_in_cones(
 
 
 class Grid:
-    """Uniform-grid spatial hash over robot centres (counting sort into cells).
+    """Uniform-grid spatial hash over robot centres (robots sorted by cell).
 
     The cell table has ``PAD`` empty rings around the arena, so a query's
     neighbour cells are one add of fixed offsets, with no bounds checks.
-    ``near`` returns candidate pairs grouped by query, so per-robot minima are
-    one ``reduceat``.
+    Cells are numbered row by row, so the cells of one row of a query's
+    neighbourhood hold consecutive slots of the sorted robots: a query's
+    candidates are ``2 reach + 1`` slot ranges (one per row), not one per
+    cell.  Candidates come grouped by query, in cell order and robot order
+    within a cell, so per-robot minima are one ``reduceat`` and sums always
+    add in the same order.
     """
 
     PAD = 2
@@ -344,38 +348,86 @@ class Grid:
     def __init__(self, positions: np.ndarray, cell: float, extent: float) -> None:
         self.cell = max(cell, extent / 1024)
         self.n = int(extent // self.cell) + 1 + 2 * self.PAD
-        cid = self._cells(positions)
-        self.order = np.argsort(cid, kind="stable")
-        self.sx = positions[self.order, 0]
-        self.sy = positions[self.order, 1]
-        counts = np.bincount(cid, minlength=self.n * self.n)
-        self.counts = counts
-        self.starts = np.cumsum(counts) - counts
+        m = len(positions)
+        x, y = positions[:, 0], positions[:, 1]
+        self.cid = self._cells(x, y)
+        # The stable argsort of the cells, as a plain sort of the unique keys
+        # cell * m + robot: the same permutation, several times faster.
+        key = self.cid * m
+        key += np.arange(m)
+        key.sort()
+        self.order = np.remainder(key, m)
+        self.sx = np.take(x, self.order)
+        self.sy = np.take(y, self.order)
+        # bounds[c] .. bounds[c + 1]: the slots of cell c.
+        self.bounds = np.zeros(self.n * self.n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(self.cid, minlength=self.n * self.n), out=self.bounds[1:])
 
-    def _cells(self, points: np.ndarray) -> np.ndarray:
+    def _cells(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         # Points beyond the padding (a light's sight line to a box far over
         # the edge) clip onto the border cells: nothing lies out there anyway.
-        ij = np.clip(np.floor(points / self.cell).astype(np.int64) + self.PAD, self.PAD, self.n - 1 - self.PAD)
-        return ij[:, 0] * self.n + ij[:, 1]
+        lo, hi = self.PAD, self.n - 1 - self.PAD
+        i = np.floor(x / self.cell).astype(np.int64)
+        i += self.PAD
+        np.clip(i, lo, hi, out=i)
+        j = np.floor(y / self.cell).astype(np.int64)
+        j += self.PAD
+        np.clip(j, lo, hi, out=j)
+        i *= self.n
+        i += j
+        return i
 
-    def near(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Pairs (query index, robot index, dx, dy) with centre distance <= radius, grouped by query."""
+    def _reach(self, radius: float) -> int:
         reach = int(math.ceil(radius / self.cell))
         if reach > self.PAD:
             raise ValueError(f"grid cell {self.cell:g} too small for a query radius of {radius:g}")
-        span = np.arange(-reach, reach + 1)
-        offsets = (span[:, None] * self.n + span[None, :]).ravel()
-        cid = self._cells(points)[:, None] + offsets[None, :]
-        cnt = self.counts[cid]
-        per_query = cnt.sum(axis=1)
-        cnt = cnt.ravel()
-        total = int(per_query.sum())
-        qi = np.repeat(np.arange(len(points)), per_query)
-        slot = np.repeat(self.starts[cid].ravel() - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)
-        dx = self.sx[slot] - points[qi, 0]
-        dy = self.sy[slot] - points[qi, 1]
+        return reach
+
+    def _candidates(self, cells: np.ndarray, reach: int) -> tuple[np.ndarray, np.ndarray]:
+        """(query index, slot) of every robot in the neighbour cells of queries in ``cells``, grouped by query."""
+        rows = np.arange(-reach, reach + 1) * self.n
+        lo = np.take(self.bounds, cells[:, None] + (rows - reach)).ravel()
+        length = np.take(self.bounds, cells[:, None] + (rows + reach + 1)).ravel()
+        length -= lo
+        ends = np.cumsum(length)
+        if not len(ends) or not ends[-1]:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        per_query = np.diff(ends[len(rows) - 1 :: len(rows)], prepend=0)
+        ends -= length  # now each run's first position in the output
+        lo -= ends
+        slot = np.repeat(lo, length)
+        slot += np.arange(len(slot))
+        return np.repeat(np.arange(len(cells)), per_query), slot
+
+    def near(
+        self, qx: np.ndarray, qy: np.ndarray, radius: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Pairs (query index, robot index, dx, dy) with centre distance <= radius of points (qx, qy), grouped by query."""
+        qi, slot = self._candidates(self._cells(qx, qy), self._reach(radius))
+        dx = np.take(self.sx, slot)
+        dx -= np.take(qx, qi)
+        dy = np.take(self.sy, slot)
+        dy -= np.take(qy, qi)
         keep = np.flatnonzero(dx * dx + dy * dy <= radius * radius)
-        return qi[keep], self.order[slot[keep]], dx[keep], dy[keep]
+        return np.take(qi, keep), np.take(self.order, np.take(slot, keep)), np.take(dx, keep), np.take(dy, keep)
+
+    def pairs(
+        self, idx: np.ndarray, px: np.ndarray, py: np.ndarray, radius: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Other robots within ``radius`` of robots ``idx`` (at (px, py)): (query index, dx, dy, dx² + dy²), grouped by query."""
+        qi, slot = self._candidates(np.take(self.cid, idx), self._reach(radius))
+        dx = np.take(self.sx, slot)
+        dx -= np.take(px, qi)
+        dy = np.take(self.sy, slot)
+        dy -= np.take(py, qi)
+        d2 = dx * dx
+        d2 += dy * dy
+        mine = np.empty(len(self.order), dtype=np.int64)
+        mine[self.order] = np.arange(len(self.order))  # each robot's own slot
+        keep = d2 <= radius * radius
+        keep &= slot != np.take(np.take(mine, idx), qi)
+        keep = np.flatnonzero(keep)
+        return np.take(qi, keep), np.take(dx, keep), np.take(dy, keep), np.take(d2, keep)
 
 
 # ---------------------------------------------------------------- sensing
@@ -448,18 +500,17 @@ class Plan:
 
 def _pairs(
     x: np.ndarray, y: np.ndarray, px: np.ndarray, py: np.ndarray, idx: np.ndarray, reach: float, grid: "Grid | None"
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Other robots within ``reach`` of each query: (query index, dx, dy), sorted by query."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Other robots within ``reach`` of each query: (query index, dx, dy, dx² + dy²), grouped by query."""
     if grid is None:
         dx = x[None, :] - px[:, None]
         dy = y[None, :] - py[:, None]
         close = dx * dx + dy * dy <= reach * reach
         close[np.arange(len(idx)), idx] = False
         qi, j = np.nonzero(close)
-        return qi, dx[qi, j], dy[qi, j]
-    qi, j, dx, dy = grid.near(np.stack([px, py], axis=1), reach)
-    other = j != idx[qi]
-    return qi[other], dx[other], dy[other]
+        dx, dy = dx[qi, j], dy[qi, j]
+        return qi, dx, dy, dx * dx + dy * dy
+    return grid.pairs(idx, px, py, reach)
 
 
 def _segments(qi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -501,14 +552,13 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
     nearest = np.full((len(rows), n_q), np.inf)
     if len(rows) and n_all > 1:
         reach = float(plan.range[rows].max()) + 2 * RADIUS
-        qi, dx, dy = _pairs(x, y, px, py, idx, reach, grid)
+        qi, dx, dy, d2 = _pairs(x, y, px, py, idx, reach, grid)
         # With many robots, sensors of shorter reach look only at the pairs
         # within it (a 1.5 d infrared needs a quarter of a 4 d robot sensor's).
         groups = [np.arange(len(rows))]
         if grid is not None:
             reaches = plan.range[rows] + 2 * RADIUS
             groups = [np.flatnonzero(reaches == r) for r in np.unique(reaches)]
-        d2 = dx * dx + dy * dy
         for g in groups:
             sel = rows[g]
             r2 = (float(plan.range[sel].max()) + 2 * RADIUS) ** 2
@@ -619,8 +669,7 @@ def _light(
             blocks[np.arange(len(who)), idx[who]] = False
             shaded = blocks.any(axis=1)
         else:
-            mid = np.stack([sx0 + sx / 2, sy0 + sy / 2], axis=1)
-            qi, j, cx, cy = grid.near(mid, float(np.sqrt(length2.max())) / 2 + RADIUS)
+            qi, j, cx, cy = grid.near(sx0 + sx / 2, sy0 + sy / 2, float(np.sqrt(length2.max())) / 2 + RADIUS)
             cx, cy = cx + sx[qi] / 2, cy + sy[qi] / 2  # offsets from the segment's start
             other = j != idx[who[qi]]
             qi, cx, cy = qi[other], cx[other], cy[other]
