@@ -176,15 +176,37 @@ class Ambient:
         x = np.asarray(x, dtype=np.float64)
         if self.variation == 0:
             return np.full(x.shape, self.level)
+        shape = x.shape
+        # Flat lattice offsets and in-place steps: the same float operations
+        # as ``level + variation * bilinear(lattice)``, with fewer temporaries.
         top = self.lattice.shape[0] - 1.000001
-        gx = np.minimum(np.maximum(x / self.spacing, 0.0), top)
-        gy = np.minimum(np.maximum(np.asarray(y, dtype=np.float64) / self.spacing, 0.0), top)
+        gx = np.divide(x.reshape(-1), self.spacing)
+        gy = np.divide(np.asarray(y, dtype=np.float64).reshape(-1), self.spacing)
+        for g in (gx, gy):
+            np.maximum(g, 0.0, out=g)
+            np.minimum(g, top, out=g)
         ix, iy = gx.astype(np.int64), gy.astype(np.int64)
-        fx, fy = gx - ix, gy - iy
-        lat = self.lattice
-        low = lat[ix, iy] * (1 - fx) + lat[ix + 1, iy] * fx
-        high = lat[ix, iy + 1] * (1 - fx) + lat[ix + 1, iy + 1] * fx
-        return self.level + self.variation * (low * (1 - fy) + high * fy)
+        gx -= ix  # now the fractions
+        gy -= iy
+        cols = self.lattice.shape[1]
+        flat = self.lattice.reshape(-1)
+        ix *= cols
+        ix += iy  # flat index of the lower corner
+        rest = 1 - gx
+        low = np.take(flat, ix)
+        low *= rest
+        low += np.take(flat, ix + cols) * gx
+        ix += 1
+        high = np.take(flat, ix)
+        high *= rest
+        ix += cols
+        high += np.take(flat, ix) * gx
+        low *= 1 - gy
+        high *= gy
+        low += high
+        low *= self.variation
+        low += self.level
+        return low.reshape(shape)[()]  # a scalar for a scalar point, as numpy's own arithmetic gives
 
 
 def resolve_specs(specs: Sequence[SensorSpec], scenario: Scenario) -> tuple[SensorSpec, ...]:
@@ -367,12 +389,11 @@ class Grid:
         # Points beyond the padding (a light's sight line to a box far over
         # the edge) clip onto the border cells: nothing lies out there anyway.
         lo, hi = self.PAD, self.n - 1 - self.PAD
-        i = np.floor(x / self.cell).astype(np.int64)
-        i += self.PAD
-        np.clip(i, lo, hi, out=i)
-        j = np.floor(y / self.cell).astype(np.int64)
-        j += self.PAD
-        np.clip(j, lo, hi, out=j)
+        i, j = (np.floor(v / self.cell).astype(np.int64) for v in (x, y))
+        for k in (i, j):
+            k += self.PAD
+            np.maximum(k, lo, out=k)
+            np.minimum(k, hi, out=k)
         i *= self.n
         i += j
         return i
@@ -392,7 +413,9 @@ class Grid:
         ends = np.cumsum(length)
         if not len(ends) or not ends[-1]:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        per_query = np.diff(ends[len(rows) - 1 :: len(rows)], prepend=0)
+        last = ends[len(rows) - 1 :: len(rows)]  # each query's cumulative candidate count
+        per_query = last.copy()
+        per_query[1:] -= last[:-1]
         ends -= length  # now each run's first position in the output
         lo -= ends
         slot = np.repeat(lo, length)
@@ -446,6 +469,8 @@ class Plan:
     acoustic: np.ndarray  # bool per robot row
     obstacle_rows: np.ndarray  # kinds that also see box and walls
     light_rows: np.ndarray
+    light_axes: np.ndarray  # one light row (position within light_rows) per distinct axis
+    light_axis_of: np.ndarray  # each light row's axis, as a position within light_axes
     switch_rows: np.ndarray
     switch_back: np.ndarray  # bool per switch row
     switch_threshold: np.ndarray
@@ -473,6 +498,10 @@ class Plan:
         switch_rows = rows(lambda k: k == "switch")
         obstacle_rows = rows(lambda k: k in OBSTACLE_KINDS)
         light_rows = rows(lambda k: k == "light")
+        # Light sensors on one axis sample the ambient field at one point (sign
+        # of a zero offset kept apart: it can change the axis's last bit).
+        axis_keys = [(cones[k][0], math.copysign(1.0, cones[k][0])) for k in light_rows]
+        distinct = list(dict.fromkeys(axis_keys))
         return cls(
             specs=specs,
             off=np.array([c[0] for c in cones]),
@@ -481,6 +510,8 @@ class Plan:
             acoustic=np.array([kinds[k] == "acoustic" for k in robot_rows], dtype=bool),
             obstacle_rows=obstacle_rows,
             light_rows=light_rows,
+            light_axes=np.array([axis_keys.index(key) for key in distinct], dtype=np.int64),
+            light_axis_of=np.array([distinct.index(key) for key in axis_keys], dtype=np.int64),
             switch_rows=switch_rows,
             switch_back=np.array([math.cos(math.radians(specs[k].direction)) < 0 for k in switch_rows], dtype=bool),
             switch_threshold=np.array(
@@ -621,12 +652,16 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
 
     if len(plan.light_rows):
         _light(plan, out, px, py, ax, ay, idx, truth, ambient, grid, box)
+    forward = None  # speed along the heading, d/tick, for motion sensors and the progress switch
+    if len(plan.motion_rows) or plan.switch_back.any():
+        v = truth.velocities
+        forward = np.take(v[:, 0], idx) * hc[0]
+        forward += np.take(v[:, 1], idx) * hs[0]
+        forward *= truth.dt
     if len(plan.switch_rows):
-        _switch(plan, out, idx, ax, ay, truth)
+        _switch(plan, out, idx, ax, ay, truth, forward)
     if len(plan.motion_rows):
-        v = truth.velocities[idx]
-        heading = truth.headings[idx]
-        out[plan.motion_rows] = (v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)) * truth.dt
+        out[plan.motion_rows] = forward
     return out
 
 
@@ -644,7 +679,9 @@ def _light(
     box: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None,
 ) -> None:
     rows = plan.light_rows
-    out[rows] = ambient.at_xy(px + RADIUS * ax[rows], py + RADIUS * ay[rows])
+    axes = rows[plan.light_axes]
+    level = ambient.at_xy(px + RADIUS * ax[axes], py + RADIUS * ay[axes])
+    out[rows] = level if len(axes) == len(rows) else level[plan.light_axis_of]
     if box is None:
         return
     near_box, bt, bx, by = box
@@ -683,7 +720,9 @@ def _light(
     out[rows[r_lit], who] += truth.box_light * proximity(tl[r_lit, c_lit], rng[r_lit, 0])
 
 
-def _switch(plan: Plan, out: np.ndarray, idx: np.ndarray, ax: np.ndarray, ay: np.ndarray, truth: GroundTruth) -> None:
+def _switch(
+    plan: Plan, out: np.ndarray, idx: np.ndarray, ax: np.ndarray, ay: np.ndarray, truth: GroundTruth, forward: np.ndarray | None
+) -> None:
     rows = plan.switch_rows
     n_q = len(idx)
     c = truth.contacts
@@ -698,9 +737,7 @@ def _switch(plan: Plan, out: np.ndarray, idx: np.ndarray, ax: np.ndarray, ay: np
         flat = np.bincount(r * n_q + slot[k], minlength=len(rows) * n_q)
         out[rows] = (flat.reshape(len(rows), n_q) > 0).astype(np.float64)
     if plan.switch_back.any():
-        v = truth.velocities[idx]
-        heading = truth.headings[idx]
-        forward = (v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)) * truth.dt
+        command = np.minimum(0.0, np.take(truth.command, idx))
         for k in np.flatnonzero(plan.switch_back):
-            pushed = forward < np.minimum(0.0, truth.command[idx]) - plan.switch_threshold[k]
+            pushed = forward < command - plan.switch_threshold[k]
             out[rows[k]] = np.maximum(out[rows[k]], pushed)
