@@ -268,14 +268,25 @@ def discs_in_cones(
     ``dist cos(beta) - sqrt(r² - (dist sin(beta))²)``.
     """
     dist = np.hypot(dx, dy)
-    along_axis = dx * ax + dy * ay  # dist cos(off)
-    across = np.abs(dx * ay - dy * ax)  # dist sin(off), off in [0, pi]
+    along_axis = dx * ax  # dist cos(off)
+    along_axis += dy * ay
+    across = dx * ay  # dist sin(off), off in [0, pi]
+    across -= dy * ax
+    np.abs(across, out=across)
     inside = along_axis >= dist * ch
-    cos_beta = along_axis * ch + across * sh  # dist cos(off - half)
-    sin_beta = across * ch - along_axis * sh  # dist sin(off - half)
-    cut = (cos_beta > 0) & (sin_beta <= RADIUS)
-    along = cos_beta - np.sqrt(np.maximum(RADIUS * RADIUS - sin_beta * sin_beta, 0.0))
-    return np.where(inside, dist - RADIUS, np.where(cut, along, np.inf))
+    cos_beta = along_axis * ch  # dist cos(off - half)
+    cos_beta += across * sh
+    sin_beta = across * ch  # dist sin(off - half)
+    sin_beta -= along_axis * sh
+    cut = cos_beta > 0
+    cut &= sin_beta <= RADIUS
+    # In place from here: along = cos_beta - sqrt(max(r² - sin_beta², 0)).
+    np.multiply(sin_beta, sin_beta, out=sin_beta)
+    np.subtract(RADIUS * RADIUS, sin_beta, out=sin_beta)
+    np.maximum(sin_beta, 0.0, out=sin_beta)
+    np.sqrt(sin_beta, out=sin_beta)
+    cos_beta -= sin_beta
+    return np.where(inside, dist - RADIUS, np.where(cut, cos_beta, np.inf))
 
 
 def ray_box(ox: np.ndarray, oy: np.ndarray, ux: np.ndarray, uy: np.ndarray, h: float) -> np.ndarray:
@@ -544,6 +555,11 @@ def _pairs(
     return grid.pairs(idx, px, py, reach)
 
 
+def _cols(a: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """``a[:, cols]`` in C order (numpy's own ``a[:, cols]`` comes out column-major, and every later op on it crawls)."""
+    return np.take(a, cols, axis=1)
+
+
 def _segments(qi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Start offsets of each run of equal (sorted) query indices, and those queries."""
     starts = np.flatnonzero(np.concatenate(([True], qi[1:] != qi[:-1])))
@@ -600,7 +616,7 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
                 gqi, gdx, gdy = qi, dx, dy
             if not len(gqi):
                 continue
-            tp = discs_in_cones(gdx, gdy, ax[sel][:, gqi], ay[sel][:, gqi], ch[sel], sh[sel])
+            tp = discs_in_cones(gdx, gdy, _cols(ax[sel], gqi), _cols(ay[sel], gqi), ch[sel], sh[sel])
             starts, who = _segments(gqi)
             loud_rows = plan.acoustic[g]
             if loud_rows.any():
@@ -620,8 +636,8 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
             box = (near_box,) + box_in_cones(
                 px[near_box],
                 py[near_box],
-                ax[box_rows][:, near_box],
-                ay[box_rows][:, near_box],
+                _cols(ax[box_rows], near_box),
+                _cols(ay[box_rows], near_box),
                 ch[box_rows],
                 ce[box_rows],
                 sh[box_rows],
@@ -636,16 +652,16 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
         at = plan.obstacle_in_robot_rows
         if box is not None:
             cols = box[0]
-            nearest[at[:, None], cols] = np.minimum(nearest[at][:, cols], box[1][: len(obst)])
+            nearest[at[:, None], cols] = np.minimum(_cols(nearest[at], cols), box[1][: len(obst)])
         size = truth.arena_size
         reach = float(plan.range[obst].max()) + RADIUS
         edge = np.minimum(np.minimum(px, size - px), np.minimum(py, size - py))
         near_wall = np.flatnonzero(edge <= reach)
         if len(near_wall):
             tw = walls_in_cones(
-                px[near_wall], py[near_wall], ax[obst][:, near_wall], ay[obst][:, near_wall], ch[obst], ce[obst], sh[obst], size
+                px[near_wall], py[near_wall], _cols(ax[obst], near_wall), _cols(ay[obst], near_wall), ch[obst], ce[obst], sh[obst], size
             )
-            nearest[at[:, None], near_wall] = np.minimum(nearest[at][:, near_wall], tw)
+            nearest[at[:, None], near_wall] = np.minimum(_cols(nearest[at], near_wall), tw)
     if len(rows):
         mins = ~plan.acoustic
         out[rows[mins]] = proximity(nearest[mins], plan.range[rows[mins]][:, None])
@@ -732,7 +748,7 @@ def _switch(
         slot = where[c.robot]
         mine = slot >= 0
         slot, nx, ny = slot[mine], c.nx[mine], c.ny[mine]
-        hit = nx * ax[rows][:, slot] + ny * ay[rows][:, slot] >= plan.cos_half[rows]
+        hit = nx * _cols(ax[rows], slot) + ny * _cols(ay[rows], slot) >= plan.cos_half[rows]
         r, k = np.nonzero(hit)
         flat = np.bincount(r * n_q + slot[k], minlength=len(rows) * n_q)
         out[rows] = (flat.reshape(len(rows), n_q) > 0).astype(np.float64)
