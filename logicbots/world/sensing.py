@@ -415,29 +415,36 @@ class Grid:
             raise ValueError(f"grid cell {self.cell:g} too small for a query radius of {radius:g}")
         return reach
 
-    def _candidates(self, cells: np.ndarray, reach: int) -> tuple[np.ndarray, np.ndarray]:
-        """(query index, slot) of every robot in the neighbour cells of queries in ``cells``, grouped by query."""
-        rows = np.arange(-reach, reach + 1) * self.n
-        lo = np.take(self.bounds, cells[:, None] + (rows - reach)).ravel()
-        length = np.take(self.bounds, cells[:, None] + (rows + reach + 1)).ravel()
-        length -= lo
+    def _rows(self, cells: np.ndarray, first: int, reach: int) -> tuple[np.ndarray, np.ndarray]:
+        """Slot ranges [lo, hi) (Q, reach + 1 - first) of rows ``first`` .. ``reach`` of each query's neighbour cells."""
+        rows = np.arange(first, reach + 1) * self.n
+        lo = np.take(self.bounds, cells[:, None] + (rows - reach))
+        hi = np.take(self.bounds, cells[:, None] + (rows + reach + 1))
+        return lo, hi
+
+    @staticmethod
+    def _expand(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The slots of ranges [lo, hi) (Q, R) laid end to end, query by query: (query index, slot)."""
+        per_run = lo.shape[1]
+        lo, length = lo.ravel(), hi.ravel() - lo.ravel()
         ends = np.cumsum(length)
         if not len(ends) or not ends[-1]:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        last = ends[len(rows) - 1 :: len(rows)]  # each query's cumulative candidate count
+        last = ends[per_run - 1 :: per_run]  # each query's cumulative candidate count
         per_query = last.copy()
         per_query[1:] -= last[:-1]
-        ends -= length  # now each run's first position in the output
+        ends -= length  # now each range's first position in the output
         lo -= ends
         slot = np.repeat(lo, length)
         slot += np.arange(len(slot))
-        return np.repeat(np.arange(len(cells)), per_query), slot
+        return np.repeat(np.arange(len(per_query)), per_query), slot
 
     def near(
         self, qx: np.ndarray, qy: np.ndarray, radius: float
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Pairs (query index, robot index, dx, dy) with centre distance <= radius of points (qx, qy), grouped by query."""
-        qi, slot = self._candidates(self._cells(qx, qy), self._reach(radius))
+        reach = self._reach(radius)
+        qi, slot = self._expand(*self._rows(self._cells(qx, qy), -reach, reach))
         dx = np.take(self.sx, slot)
         dx -= np.take(qx, qi)
         dy = np.take(self.sy, slot)
@@ -448,20 +455,54 @@ class Grid:
     def pairs(
         self, idx: np.ndarray, px: np.ndarray, py: np.ndarray, radius: float
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Other robots within ``radius`` of robots ``idx`` (at (px, py)): (query index, dx, dy, dx² + dy²), grouped by query."""
-        qi, slot = self._candidates(np.take(self.cid, idx), self._reach(radius))
+        """Other robots within ``radius`` of robots ``idx`` (at (px, py)): (query index, dx, dy, dx² + dy²).
+
+        Grouped by query, each query's robots in slot order (cell, then
+        index): the order ``near`` gives, so sums add up the same either way.
+        """
+        reach = self._reach(radius)
+        m = len(self.order)
+        if len(idx) == m and np.array_equal(idx, np.arange(m)):
+            qi, slot = self._each_pair_twice(reach, radius)
+        else:
+            qi, slot = self._expand(*self._rows(np.take(self.cid, idx), -reach, reach))
+            mine = np.empty(m, dtype=np.int64)
+            mine[self.order] = np.arange(m)  # each robot's own slot
+            other = np.flatnonzero(slot != np.take(np.take(mine, idx), qi))
+            qi, slot = np.take(qi, other), np.take(slot, other)
         dx = np.take(self.sx, slot)
         dx -= np.take(px, qi)
         dy = np.take(self.sy, slot)
         dy -= np.take(py, qi)
         d2 = dx * dx
         d2 += dy * dy
-        mine = np.empty(len(self.order), dtype=np.int64)
-        mine[self.order] = np.arange(len(self.order))  # each robot's own slot
-        keep = d2 <= radius * radius
-        keep &= slot != np.take(np.take(mine, idx), qi)
-        keep = np.flatnonzero(keep)
+        keep = np.flatnonzero(d2 <= radius * radius)
         return np.take(qi, keep), np.take(dx, keep), np.take(dy, keep), np.take(d2, keep)
+
+    def _each_pair_twice(self, reach: int, radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """(robot, neighbour slot) of every pair within ``radius``, every robot querying, sorted.
+
+        Each unordered pair is found once, from the robot whose neighbour
+        lies ahead of it (later rows; or its own row to the right; or its
+        own cell at a later slot): half the candidates of asking every robot
+        about all its neighbour cells.  Then both directions, sorted by
+        robot and slot: the order ``near`` gives.
+        """
+        m = len(self.order)
+        lo, hi = self._rows(np.take(self.cid, self.order), 0, reach)
+        lo[:, 0] = np.arange(1, m + 1)  # its own row: from the slot after its own
+        s, t = self._expand(lo, hi)  # query s is the robot in slot s
+        dx = np.take(self.sx, t)
+        dx -= np.take(self.sx, s)
+        dy = np.take(self.sy, t)
+        dy -= np.take(self.sy, s)
+        keep = np.flatnonzero(dx * dx + dy * dy <= radius * radius)
+        s, t = np.take(s, keep), np.take(t, keep)
+        key = np.concatenate((np.take(self.order, s) * m + t, np.take(self.order, t) * m + s))
+        key.sort()
+        robot = key // m
+        key -= robot * m
+        return robot, key
 
 
 # ---------------------------------------------------------------- sensing
