@@ -239,3 +239,130 @@ def test_scalar_kernel_shares_axes_but_keeps_signed_zero_offsets_apart():
     assert np.abs(a - b).max() < 1e-12
     assert a[0, 0] == pytest.approx(1 - 0.2 / 3)  # the robot 1.2 ahead: gap 0.2 of 3
     assert a[1, 0] == pytest.approx((1 - 0.2 / 3) + (1 - 0.5 / 3))  # both others heard
+
+
+# ------------------------------------------------ numpy path: grid pairs, shared samples, bit for bit
+
+
+def _crowd(n: int, seed: int) -> np.ndarray:
+    # Robots on an integer lattice (pairs exactly at the query radius 2), a
+    # few coincident, the rest anywhere: every edge case of the grid at once.
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0.5, 29.5, (n, 2))
+    pos[: n // 3] = rng.integers(1, 29, (n // 3, 2)).astype(np.float64)
+    pos[n // 3 : n // 3 + 5] = pos[:5]
+    return pos
+
+
+def _pairs_by_brute_force(pos: np.ndarray, cid: np.ndarray, idx: np.ndarray, radius: float) -> list[np.ndarray]:
+    qi, dx, dy, d2 = [], [], [], []
+    for q, r in enumerate(idx):
+        ddx, ddy = pos[:, 0] - pos[r, 0], pos[:, 1] - pos[r, 1]
+        dd = ddx * ddx + ddy * ddy
+        near = sorted((cid[j], j) for j in range(len(pos)) if j != r and dd[j] <= radius * radius)
+        js = np.array([j for _, j in near], dtype=np.int64)
+        qi += [q] * len(js)
+        dx.append(ddx[js]), dy.append(ddy[js]), d2.append(dd[js])
+    return [np.array(qi, dtype=np.int64), np.concatenate(dx), np.concatenate(dy), np.concatenate(d2)]
+
+
+@pytest.mark.parametrize("subset", [False, True])  # every robot (pairs found once, mirrored); some robots, shuffled
+def test_grid_pairs_are_every_close_pair_in_cell_then_robot_order(subset):
+    from logicbots.world.sensing import Grid
+
+    pos = _crowd(300, 1)
+    grid = Grid(pos, 2.0, 30.0)
+    idx = np.random.default_rng(2).permutation(300)[:90] if subset else np.arange(300)
+    got = grid.pairs(idx, pos[idx, 0], pos[idx, 1], 2.0)
+    want = _pairs_by_brute_force(pos, grid.cid, idx, 2.0)
+    assert len(want[0]) > 300 and np.any(want[3] == 4.0) and np.any(want[3] == 0.0)  # at the radius; coincident
+    for g, w in zip(got, want):
+        assert g.dtype == w.dtype and np.array_equal(g, w)
+
+
+def test_grid_near_finds_every_robot_round_any_point_in_order():
+    from logicbots.world.sensing import Grid
+
+    pos = _crowd(200, 3)
+    grid = Grid(pos, 2.0, 30.0)
+    pts = np.random.default_rng(4).uniform(-3, 33, (60, 2))  # some beyond the arena
+    qi, j, dx, dy = grid.near(pts[:, 0], pts[:, 1], 3.5)
+    want = []
+    for q, (x, y) in enumerate(pts):
+        ddx, ddy = pos[:, 0] - x, pos[:, 1] - y
+        close = np.flatnonzero(ddx * ddx + ddy * ddy <= 3.5**2)
+        want += [(q, grid.cid[r], r, ddx[r], ddy[r]) for r in close]
+    want.sort(key=lambda w: w[:3])
+    assert len(want) > 60
+    assert np.array_equal(qi, [w[0] for w in want]) and np.array_equal(j, [w[2] for w in want])
+    assert np.array_equal(dx, [w[3] for w in want]) and np.array_equal(dy, [w[4] for w in want])
+
+
+def test_ambient_at_xy_is_the_plain_bilinear_formula_bit_for_bit():
+    w = World(parse_scenario("ambient: {level: 0.3, variation: 0.2, scale: 6}\n"), np.random.default_rng(5))
+    amb = w.ambient
+    x, y = np.random.default_rng(6).uniform(-2, 42, (2, 3, 400))  # beyond the edges too: clamped
+    top = amb.lattice.shape[0] - 1.000001
+    gx, gy = np.minimum(np.maximum(x / amb.spacing, 0.0), top), np.minimum(np.maximum(y / amb.spacing, 0.0), top)
+    ix, iy = gx.astype(np.int64), gy.astype(np.int64)
+    fx, fy = gx - ix, gy - iy
+    lat = amb.lattice
+    low = lat[ix, iy] * (1 - fx) + lat[ix + 1, iy] * fx
+    high = lat[ix, iy + 1] * (1 - fx) + lat[ix + 1, iy + 1] * fx
+    want = amb.level + amb.variation * (low * (1 - fy) + high * fy)
+    got = amb.at_xy(x, y)
+    assert got.shape == (3, 400) and np.array_equal(got, want) and want.std() > 0.01
+    assert amb.at_xy(x[1, 7], y[1, 7]) == want[1, 7] and np.ndim(amb.at_xy(x[1, 7], y[1, 7])) == 0
+
+
+def _busy_world(n: int = 120) -> World:
+    # A crowd round the box (grid path), ambient variation on, some pushing.
+    scenario = parse_scenario(f"arena: {{size: 22}}\nrobots: {n}\nambient: {{variation: 0.1}}\n")
+    w = World(scenario, np.random.default_rng(11))
+    speeds = np.random.default_rng(12).choice([0.05, 0.1, -0.05], size=(2, n))
+    for _ in range(15):
+        w.drive(speeds[0], speeds[1])
+        w.step()
+    return w
+
+
+SHARED = [
+    spec("light", 25, 30, 6),
+    spec("light", 25, 30, 0.5),  # same axis: one ambient sample for both
+    spec("light", 0.0, 60, 4),
+    spec("light", -0.0, 60, 4),  # kept apart from +0.0
+    spec("infrared", 20, 30, 1.5),
+    spec("robot", 0, 120, 4),
+    spec("acoustic", -30, 90, 3),
+    spec("switch", 180, 90, 1),
+    spec("motion"),
+]
+
+
+def test_light_sensors_on_one_axis_share_a_sample_and_read_as_if_alone():
+    from logicbots.world.sensing import Plan, sense_fast
+
+    w = _busy_world()
+    plan = Plan.of(SHARED)
+    assert plan.light_axes.tolist() == [0, 2, 3] and plan.light_axis_of.tolist() == [0, 0, 1, 2]
+    truth, idx = w.truth(), np.arange(w.n_robots)
+    both = sense_fast(plan, truth, w.ambient, idx)
+    # Every row but acoustic (its sum's order follows the grid, whose cells
+    # follow the longest sensor in the list) reads the same bits alone.
+    for k, s in enumerate(SHARED):
+        if s.kind != "acoustic":
+            assert np.array_equal(both[k], sense_fast(Plan.of([s]), truth, w.ambient, idx)[0]), s.name
+    assert (both[:4] > 0.3).any() and (both[5] > 0).any() and (both[6] > 0).any()
+
+
+def test_robots_read_the_same_bits_queried_all_together_or_a_few_at_a_time():
+    # All robots in order take the pairs-found-once path, a subset the
+    # per-query path: same pairs in the same order, so even sums agree.
+    from logicbots.world.sensing import Plan, sense_fast
+
+    w = _busy_world()
+    plan, truth = Plan.of(SHARED), w.truth()
+    every = sense_fast(plan, truth, w.ambient, np.arange(w.n_robots))
+    some = np.random.default_rng(13).permutation(w.n_robots)[:40]
+    assert np.array_equal(sense_fast(plan, truth, w.ambient, some), every[:, some])
+    assert (every[6] > 1).any()  # some robot hears two others: a real sum
