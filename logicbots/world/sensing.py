@@ -416,7 +416,7 @@ class Grid:
         return reach
 
     def _rows(self, cells: np.ndarray, first: int, reach: int) -> tuple[np.ndarray, np.ndarray]:
-        """Slot ranges [lo, hi) (Q, reach + 1 - first) of rows ``first`` .. ``reach`` of each query's neighbour cells."""
+        """Slot ranges [lo, hi), (Q, reach + 1 - first): rows ``first`` .. ``reach`` of each query's neighbour cells."""
         rows = np.arange(first, reach + 1) * self.n
         lo = np.take(self.bounds, cells[:, None] + (rows - reach))
         hi = np.take(self.bounds, cells[:, None] + (rows + reach + 1))
@@ -442,7 +442,7 @@ class Grid:
     def near(
         self, qx: np.ndarray, qy: np.ndarray, radius: float
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Pairs (query index, robot index, dx, dy) with centre distance <= radius of points (qx, qy), grouped by query."""
+        """Pairs (query index, robot index, dx, dy) within ``radius`` of points (qx, qy), grouped by query."""
         reach = self._reach(radius)
         qi, slot = self._expand(*self._rows(self._cells(qx, qy), -reach, reach))
         dx = np.take(self.sx, slot)
@@ -597,7 +597,7 @@ def _pairs(
 
 
 def _cols(a: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """``a[:, cols]`` in C order (numpy's own ``a[:, cols]`` comes out column-major, and every later op on it crawls)."""
+    """``a[:, cols]`` in C order (numpy's ``a[:, cols]`` comes out column-major, and every later op on it crawls)."""
     return np.take(a, cols, axis=1)
 
 
@@ -700,7 +700,14 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
         near_wall = np.flatnonzero(edge <= reach)
         if len(near_wall):
             tw = walls_in_cones(
-                px[near_wall], py[near_wall], _cols(ax[obst], near_wall), _cols(ay[obst], near_wall), ch[obst], ce[obst], sh[obst], size
+                px[near_wall],
+                py[near_wall],
+                _cols(ax[obst], near_wall),
+                _cols(ay[obst], near_wall),
+                ch[obst],
+                ce[obst],
+                sh[obst],
+                size,
             )
             nearest[at[:, None], near_wall] = np.minimum(_cols(nearest[at], near_wall), tw)
     if len(rows):
@@ -778,8 +785,15 @@ def _light(
 
 
 def _switch(
-    plan: Plan, out: np.ndarray, idx: np.ndarray, ax: np.ndarray, ay: np.ndarray, truth: GroundTruth, forward: np.ndarray | None
+    plan: Plan,
+    out: np.ndarray,
+    idx: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    truth: GroundTruth,
+    forward: np.ndarray | None,
 ) -> None:
+    """Switch rows: a contact inside the cone; a backward switch also when ``forward`` (d/tick) says pushed back."""
     rows = plan.switch_rows
     n_q = len(idx)
     c = truth.contacts
