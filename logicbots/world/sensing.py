@@ -176,37 +176,31 @@ class Ambient:
         x = np.asarray(x, dtype=np.float64)
         if self.variation == 0:
             return np.full(x.shape, self.level)
-        shape = x.shape
         # Flat lattice offsets and in-place steps: the same float operations
-        # as ``level + variation * bilinear(lattice)``, with fewer temporaries.
+        # as ``level + variation * bilinear(lattice)``, with fewer temporaries
+        # (a scalar point gives numpy scalars, and each ``op=`` just rebinds).
         top = self.lattice.shape[0] - 1.000001
-        gx = np.divide(x.reshape(-1), self.spacing)
-        gy = np.divide(np.asarray(y, dtype=np.float64).reshape(-1), self.spacing)
-        for g in (gx, gy):
-            np.maximum(g, 0.0, out=g)
-            np.minimum(g, top, out=g)
+        gx = np.minimum(np.maximum(x / self.spacing, 0.0), top)
+        gy = np.minimum(np.maximum(np.asarray(y, dtype=np.float64) / self.spacing, 0.0), top)
         ix, iy = gx.astype(np.int64), gy.astype(np.int64)
         gx -= ix  # now the fractions
         gy -= iy
         cols = self.lattice.shape[1]
         flat = self.lattice.reshape(-1)
-        ix *= cols
-        ix += iy  # flat index of the lower corner
+        k = ix * cols + iy  # flat index of corner (ix, iy)
         rest = 1 - gx
-        low = np.take(flat, ix)
-        low *= rest
-        low += np.take(flat, ix + cols) * gx
-        ix += 1
-        high = np.take(flat, ix)
-        high *= rest
-        ix += cols
-        high += np.take(flat, ix) * gx
+        low = flat[k] * rest
+        low += flat[k + cols] * gx
+        k += 1
+        high = flat[k] * rest
+        k += cols
+        high += flat[k] * gx
         low *= 1 - gy
         high *= gy
         low += high
         low *= self.variation
         low += self.level
-        return low.reshape(shape)[()]  # a scalar for a scalar point, as numpy's own arithmetic gives
+        return low
 
 
 def resolve_specs(specs: Sequence[SensorSpec], scenario: Scenario) -> tuple[SensorSpec, ...]:
