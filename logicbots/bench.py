@@ -75,19 +75,27 @@ def rate(fn: Callable[[], object], work: float, min_time: float, repeats: int = 
     return best
 
 
-def ticks_per_second(tick: Callable[[], object], min_time: float, max_ticks: int) -> float:
-    """Calls of ``tick`` per second over at least ``min_time`` s or ``max_ticks`` calls.
+def ticks_per_second(tick: Callable[[], object], min_time: float, max_ticks: int, batches: int = 5) -> float:
+    """Calls of ``tick`` per second: the best of consecutive batches of one run.
 
-    One untimed call first: the first tick digests sensor plans and allocates.
+    The run lasts ``min_time`` s or ``max_ticks`` calls, cut into ``batches``
+    batches of about equal time; the fastest batch is the figure, because
+    other load on the machine (here, a shared VM: it shows even in CPU time)
+    only ever adds time — ``timeit``'s reasoning.  One untimed call first: the
+    first tick digests sensor plans and allocates.
     """
     tick()
-    ticks, t0 = 0, clock()
-    while ticks < max_ticks:
-        tick()
-        ticks += 1
-        if clock() - t0 >= min_time:
-            break
-    return ticks / (clock() - t0)
+    best, done, start = 0.0, 0, clock()
+    while done < max_ticks and clock() - start < min_time:
+        ticks, t0 = 0, clock()
+        while done + ticks < max_ticks:
+            tick()
+            ticks += 1
+            if clock() - t0 >= min_time / batches:
+                break
+        best = max(best, ticks / (clock() - t0))
+        done += ticks
+    return best
 
 
 def random_netlist(

@@ -188,19 +188,18 @@ def _kernel_source(d: "_Digest") -> str:
     ay = [f"a{u}y" for u in range(m)]
     t_rows = sorted({k for k, _ in d.nearest} | {k for k, *_ in d.wall_sensors})
     light_cones = [q for q, cone in enumerate(d.box_cones) if not cone[2]]
-    emit(0, "def kernel(il, xs, ys, cos_all, sin_all, points, box, field, touches, motion):")
+    emit(0, "def kernel(il, xs, ys, hs, points, box, field, touches, motion):")
     emit(1, "bcx, bcy, ca, sa, half_box, bound, bound2, box_far2, slack, size, box_light = box")
     emit(1, "flat, level, variation, spacing, top, lat_rows, lat = field")
-    emit(1, "hs, cos_h, sin_h, vxs, vys, cmd, dt = motion")
+    emit(1, "vxs, vys, cmd, dt = motion")
     emit(1, "cols = []")
-    emit(1, "b = 0")
-    emit(1, "for j, i in enumerate(il):")
+    emit(1, "for i in il:")
     emit(2, "px = xs[i]")
     emit(2, "py = ys[i]")
-    if m:
-        emit(2, f"{', '.join(ax)}, = cos_all[b : b + {m}]")
-        emit(2, f"{', '.join(ay)}, = sin_all[b : b + {m}]")
-        emit(2, f"b += {m}")
+    emit(2, "h = hs[i]")
+    for u, o in enumerate(d.offsets):
+        emit(2, f"{ax[u]} = cos(h + {o!r})")
+        emit(2, f"{ay[u]} = sin(h + {o!r})")
     emit(2, " = ".join(cs) + " = 0.0")
     if t_rows:
         emit(2, " = ".join(f"t{k}" for k in t_rows) + " = INF")
@@ -370,7 +369,7 @@ def _kernel_source(d: "_Digest") -> str:
             emit(4, f"if see{r}:")
             prox(5, f"val{r}", f"tb{q}", rng_r, " += box_light * ")
     if d.needs_forward:
-        emit(2, "forward = (vxs[i] * cos_h[j] + vys[i] * sin_h[j]) * dt")
+        emit(2, "forward = (vxs[i] * cos(h) + vys[i] * sin(h)) * dt")
         for k in d.motion_rows:
             emit(2, f"val{k} = forward")
     if d.switches:
@@ -381,8 +380,8 @@ def _kernel_source(d: "_Digest") -> str:
                 emit(2, "c = cmd[i]")
                 emit(2, f"hit = forward < (c if c < 0.0 else 0.0) - {threshold!r}  # min(0.0, c), without the call")
             emit(2, "if not hit and touching:")
-            emit(3, f"a_x = cos(hs[i] + {o!r})")
-            emit(3, f"a_y = sin(hs[i] + {o!r})")
+            emit(3, f"a_x = cos(h + {o!r})")
+            emit(3, f"a_y = sin(h + {o!r})")
             emit(3, "for nx, ny in touching:")
             emit(4, f"if nx * a_x + ny * a_y >= {c_h!r}:")
             emit(5, "hit = True")
@@ -428,10 +427,6 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
     il = idx.tolist()
     xs, ys = truth.positions.T.tolist()
     hs = truth.headings.tolist()
-    heads = [hs[i] for i in il]
-    # cos and sin of every queried robot's distinct sensor axes, robot by robot.
-    offsets = d.offsets
-    angles = [h + o for h in heads for o in offsets]
     box_far = truth.box_size * math.sqrt(0.5) + d.box_range + RADIUS
     half_box = truth.box_size / 2
     bound = half_box * math.sqrt(2.0) * (1.0 + BOUND_SLACK) + BOUND_SLACK  # the box's bounding circle
@@ -468,22 +463,9 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
                 touches[r].append((nx, ny))
             else:
                 touches[r] = [(nx, ny)]
-    motion = (hs, None, None, None, None, None, None)
+    motion = (None, None, None, None)
     if d.needs_forward:
         vxs, vys = truth.velocities.T.tolist()
-        cos_h = list(map(math.cos, heads))
-        sin_h = list(map(math.sin, heads))
-        motion = (hs, cos_h, sin_h, vxs, vys, truth.command.tolist(), truth.dt)
-    cols = d.kernel(
-        il,
-        xs,
-        ys,
-        list(map(math.cos, angles)),
-        list(map(math.sin, angles)),
-        list(zip(xs, ys)),
-        box,
-        field,
-        touches,
-        motion,
-    )
+        motion = (vxs, vys, truth.command.tolist(), truth.dt)
+    cols = d.kernel(il, xs, ys, hs, list(zip(xs, ys)), box, field, touches, motion)
     return np.array(cols, dtype=np.float64).T.copy()

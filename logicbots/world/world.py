@@ -442,18 +442,27 @@ class World:
             out = fast(plan, self.truth(), self.ambient, idx)
         else:
             out = reference.sense(self, plan.specs, idx)
-        for k, sigma in noise:
-            out[k] += self.rng.normal(0.0, sigma, size=len(idx))
+        for rows, sigma in noise:
+            out[rows] += self.rng.normal(0.0, sigma, size=(rows.stop - rows.start, len(idx)))
         return out
 
-    def _noise(self, plan: Plan) -> list[tuple[int, float]]:
-        """(row, sigma) of every noisy sensor: its own option, else the scenario's default."""
+    def _noise(self, plan: Plan) -> list[tuple[slice, float]]:
+        """Runs of consecutive noisy rows with one sigma (its own option, else the scenario's default).
+
+        One draw per run, row after row, takes the same numbers from the
+        generator as one draw per row, in fewer calls: a photocell pair is one run.
+        """
         own = dict(plan.noise)
-        return [
-            (k, own.get(k, self.scenario.noise))
-            for k in range(len(plan.specs))
-            if own.get(k, self.scenario.noise) > 0
-        ]
+        runs: list[tuple[slice, float]] = []
+        for k in range(len(plan.specs)):
+            sigma = own.get(k, self.scenario.noise)
+            if sigma <= 0:
+                continue
+            if runs and runs[-1][0].stop == k and runs[-1][1] == sigma:
+                runs[-1] = (slice(runs[-1][0].start, k + 1), sigma)
+            else:
+                runs.append((slice(k, k + 1), sigma))
+        return runs
 
     def _plan(self, specs: "list[SensorSpec] | tuple[SensorSpec, ...]") -> Plan:
         """The digested sensor list, cached by identity (the tick loop passes the same list)."""
@@ -461,7 +470,7 @@ class World:
 
     def _plan_and_noise(
         self, specs: "list[SensorSpec] | tuple[SensorSpec, ...]"
-    ) -> tuple[Plan, list[tuple[int, float]]]:
+    ) -> tuple[Plan, list[tuple[slice, float]]]:
         """The plan and its noisy rows (``_noise``), both made once per sensor list."""
         hit = self._plans.get(id(specs))
         if hit is None or hit[0] is not specs:
