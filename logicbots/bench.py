@@ -306,7 +306,7 @@ def run(quick: bool = False, only: list[str] | None = None) -> dict:
             "numpy": np.__version__,
             "platform": platform.platform(),
             "processor": platform.machine(),
-            "clock": "CPU seconds of this process",
+            "clock": "CPU time of this process (time.process_time)",
         },
         "sections": {},
     }
@@ -331,7 +331,7 @@ def format_report(result: dict) -> str:
     """The human table: machine line, then each section's table and notes."""
     m = result["machine"]
     out = [f"logicbots bench{' --quick' if result['quick'] else ''}: Python {m['python']}, "
-           f"numpy {m['numpy']}, {m['platform']}", f"rates per {m['clock']} (time.process_time)"]
+           f"numpy {m['numpy']}, {m['platform']}", f"timed by the {m['clock']}; each figure is the fastest of several batches"]
     for section in result["sections"].values():
         out += ["", section["title"], "=" * len(section["title"])]
         rows = section.get("rows", [])
