@@ -330,8 +330,11 @@ def _fmt(value: object) -> str:
 def format_report(result: dict) -> str:
     """The human table: machine line, then each section's table and notes."""
     m = result["machine"]
-    out = [f"logicbots bench{' --quick' if result['quick'] else ''}: Python {m['python']}, "
-           f"numpy {m['numpy']}, {m['platform']}", f"timed by the {m['clock']}; each figure is the fastest of several batches"]
+    out = [
+        f"logicbots bench{' --quick' if result['quick'] else ''}: Python {m['python']}, "
+        f"numpy {m['numpy']}, {m['platform']}",
+        f"timed by the {m['clock']}; each figure is the fastest of several batches",
+    ]
     for section in result["sections"].values():
         out += ["", section["title"], "=" * len(section["title"])]
         rows = section.get("rows", [])
