@@ -79,3 +79,18 @@ def test_speedup_row_scales_by_the_population():
         "naive_robot_ticks_per_s": 2_500,
         "speedup_vs_naive": 20.0,
     }
+
+
+def test_ticks_per_second_reports_the_fastest_batch(monkeypatch):
+    # A scripted clock: the first ticks cost 20 ms (a busy machine), the rest
+    # 10 ms; the figure is the fast batches' 100 ticks/s, not the run's mean.
+    now = [0.0]
+    monkeypatch.setattr(bench, "clock", lambda: now[0])
+    costs = iter([0.0] + [0.02] * 10 + [0.01] * 1000)
+
+    def tick() -> None:
+        now[0] += next(costs)
+
+    assert bench.ticks_per_second(tick, min_time=0.5, max_ticks=10**6) == pytest.approx(100.0, rel=0.01)
+    now[0], costs = 0.0, iter([0.0] + [0.02] * 1000)
+    assert bench.ticks_per_second(tick, min_time=0.5, max_ticks=7) == pytest.approx(50.0, rel=0.01)

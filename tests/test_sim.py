@@ -343,3 +343,18 @@ def test_very_wide_gates_compile_and_agree(op):
         bits = rng.random((3000, lanes)) < (0.9997 if op is Op.NAND else 0.0004)
         got = Evaluator(n, lanes).step(bits).outputs[0].astype(int).tolist()
         assert got == [Interpreter(n).step(bits[:, k])[0] for k in range(lanes)]
+
+
+@given(st.data(), netlists(max_inputs=5, max_cells=25))
+def test_int_kernel_returns_the_rows_asked_for(data, nl):
+    # The tick's kernel (outputs, probes, next states only) against the
+    # buffer-filling kernel that returns every row.
+    from logicbots.sim.compiled import compile_netlist
+
+    program = compile_netlist(nl)
+    n = program.n_rows
+    rows = data.draw(st.lists(st.integers(0, n - 1), max_size=2 * n))
+    sources = data.draw(st.lists(st.integers(0, 2**64 - 1), min_size=program.n_sources, max_size=program.n_sources))
+    every = program.int_kernel(range(n))(sources)
+    assert len(every) == n
+    assert list(program.int_kernel(rows)(sources)) == [every[r] for r in rows]

@@ -227,3 +227,30 @@ def test_contact_reading_paths_agree():
             w.step()
     assert worlds[0].collisions == worlds[1].collisions == worlds[2].collisions > 50
     assert fired > 100
+
+
+def test_small_world_drive_matches_the_array_drive_bit_for_bit(monkeypatch):
+    # Below SCALAR_BELOW robots drive runs on plain floats; the numpy drive
+    # must set the very same control velocities and commands.
+    import logicbots.world.world as world_module
+
+    s = parse_scenario("arena: {size: 20}\nrobots: 12\n")
+    rng = np.random.default_rng(5)
+    small, array = World(s, np.random.default_rng(3)), World(s, np.random.default_rng(3))
+    for _ in range(40):
+        left, right = rng.choice([-0.1, 0.0, 0.1, 0.2], size=(2, 12))
+        small.drive(left, right)
+        monkeypatch.setattr(world_module, "SCALAR_BELOW", 0)
+        array.drive(left, right)
+        monkeypatch.undo()
+        assert small._vel.tobytes() == array._vel.tobytes()
+        assert small.command.tobytes() == array.command.tobytes()
+        small.step(), array.step()
+    assert small.state_hash() == array.state_hash()
+
+
+def test_small_world_steps_like_the_reference_world():
+    s = parse_scenario("arena: {size: 16}\nrobots: 9\n")
+    a = wander(World(s, np.random.default_rng(4)), 200)
+    b = wander(World(s, np.random.default_rng(4), sensing="reference"), 200)
+    assert a.state_hash() == b.state_hash() and a.collisions == b.collisions

@@ -366,3 +366,29 @@ def test_robots_read_the_same_bits_queried_all_together_or_a_few_at_a_time():
     some = np.random.default_rng(13).permutation(w.n_robots)[:40]
     assert np.array_equal(sense_fast(plan, truth, w.ambient, some), every[:, some])
     assert (every[6] > 1).any()  # some robot hears two others: a real sum
+
+
+def test_contact_set_forms_round_trip():
+    from logicbots.world.sensing import ContactSet
+
+    rows = [(3, 0.6, -0.8), (0, -1.0, 0.0), (3, 0.0, 1.0)]
+    built = ContactSet.of_rows(rows)
+    assert built.robot.dtype == np.int64 and built.robot.tolist() == [3, 0, 3]
+    assert built.nx.tolist() == [0.6, -1.0, 0.0] and built.ny.tolist() == [-0.8, 0.0, 1.0]
+    back = ContactSet(built.robot, built.nx, built.ny)
+    assert back.rows == rows
+    assert ContactSet.of_rows([]).robot.shape == (0,) and ContactSet.empty().rows == []
+
+
+def test_noisy_rows_are_drawn_in_runs_with_the_numbers_of_one_draw_per_row():
+    # Sigmas 0.1, 0.1, 0, 0.2, 0.1 on five rows: runs [0:2] 0.1, [3:4] 0.2, [4:5] 0.1.
+    sigmas = [0.1, 0.1, 0.0, 0.2, 0.1]
+    specs = [SensorSpec(f"m{k}", "motion", options=(("noise", s),) if s else ()) for k, s in enumerate(sigmas)]
+    poses = ((10, 10, 0), (14, 10, 90), (10, 14, 180))
+    w, twin = posed(*poses), posed(*poses)
+    runs = w._plan_and_noise(specs)[1]
+    assert [(r.start, r.stop, sigma) for r, sigma in runs] == [(0, 2, 0.1), (3, 4, 0.2), (4, 5, 0.1)]
+    # Robots at rest read 0 forward motion: what is left is the noise, which
+    # must be the numbers of one normal(0, sigma, n) draw per noisy row, in order.
+    expected = [twin.rng.normal(0.0, s, size=3).tolist() if s else [0.0] * 3 for s in sigmas]
+    assert w.sense(specs).tolist() == expected
