@@ -28,6 +28,7 @@ the same float operations as the plain loop.
 from __future__ import annotations
 
 import math
+from typing import Callable
 
 import numpy as np
 
@@ -46,34 +47,33 @@ BOUND_SLACK = 1e-9
 LATTICE_LIST_MAX = 1 << 18
 
 
-def _ray_box(ox: float, oy: float, ux: float, uy: float, h: float) -> float:
-    """First hit of a ray (box frame) on the square [-h, h]², slab method; inf if none."""
-    if ux != 0.0:
-        a, b = (-h - ox) / ux, (h - ox) / ux
-        lo, hi = (a, b) if a < b else (b, a)
-    elif -h <= ox <= h:
-        lo, hi = -INF, INF
-    else:
-        return INF
-    if uy != 0.0:
-        a, b = (-h - oy) / uy, (h - oy) / uy
-        lo2, hi2 = (a, b) if a < b else (b, a)
-    elif -h <= oy <= h:
-        lo2, hi2 = -INF, INF
-    else:
-        return INF
-    near = lo if lo > lo2 else lo2
-    far = hi if hi < hi2 else hi2
-    if near <= far and far >= 0:
-        return near if near > 0.0 else 0.0
-    return INF
+def _emit_ray_box(emit: Callable[[int, str], None], depth: int) -> None:
+    """Source setting ``te``: the first hit of the ray ``(ox, oy) + t (rux, ruy)`` (box frame) on [-h, h]².
 
-
-def _prox(t: float, rng: float) -> float:
-    gap = t - RADIUS
-    if gap < 0.0:
-        gap = 0.0
-    return 1.0 - gap / rng if gap <= rng else 0.0
+    The slab method, inf if the ray misses, written out where it is used
+    (``h`` is ``half_box``): four of these per robot near the box made a
+    function call the largest item of a 5-robot tick left to cut.
+    """
+    emit(depth, "te = INF")
+    emit(depth, "if rux != 0.0:")
+    emit(depth + 1, "ra = (-half_box - ox) / rux")
+    emit(depth + 1, "rb = (half_box - ox) / rux")
+    emit(depth + 1, "lo, hi = (ra, rb) if ra < rb else (rb, ra)")
+    emit(depth + 1, "hit = True")
+    emit(depth, "else:")
+    emit(depth + 1, "lo, hi, hit = -INF, INF, -half_box <= ox <= half_box")
+    emit(depth, "if hit:")
+    emit(depth + 1, "if ruy != 0.0:")
+    emit(depth + 2, "ra = (-half_box - oy) / ruy")
+    emit(depth + 2, "rb = (half_box - oy) / ruy")
+    emit(depth + 2, "lo2, hi2 = (ra, rb) if ra < rb else (rb, ra)")
+    emit(depth + 1, "else:")
+    emit(depth + 2, "lo2, hi2, hit = -INF, INF, -half_box <= oy <= half_box")
+    emit(depth + 1, "if hit:")
+    emit(depth + 2, "near = lo if lo > lo2 else lo2")
+    emit(depth + 2, "far = hi if hi < hi2 else hi2")
+    emit(depth + 2, "if near <= far and far >= 0:")
+    emit(depth + 3, "te = near if near > 0.0 else 0.0")
 
 
 class _Digest:
@@ -157,7 +157,7 @@ class _Digest:
         self.needs_forward = bool(self.motion_rows) or any(back for _, _, back, _, _ in self.switches)
         self.offsets = [o for o, _ in axes]
         self.source = _kernel_source(self)
-        scope = {"INF": INF, "hypot": math.hypot, "sqrt": math.sqrt, "cos": math.cos, "sin": math.sin, "ray_box": _ray_box}
+        scope = {"INF": INF, "hypot": math.hypot, "sqrt": math.sqrt, "cos": math.cos, "sin": math.sin}
         exec(compile(self.source, "<scalar sensing kernel>", "exec"), scope)
         self.kernel = scope["kernel"]
 
@@ -176,7 +176,7 @@ def _kernel_source(d: "_Digest") -> str:
         out.append("    " * depth + line)
 
     def prox(depth: int, target: str, t: str, rng: float, scale: str = "") -> None:
-        # ``_prox`` written out, assigned (target = ...) or added (target += ...).
+        # Proximity ``1 - gap/range`` (gap = t - radius, within range; else 0), assigned or added.
         emit(depth, f"gap = {t} - 0.5")
         emit(depth, "if gap < 0.0:")
         emit(depth + 1, "gap = 0.0")
@@ -302,7 +302,9 @@ def _kernel_source(d: "_Digest") -> str:
                 emit(7, f"ex = {x} * {c_e!r} {sign[0]} {y} * {s_h!r}")
                 emit(7, f"ey = {y} * {c_e!r} {sign[1]} {x} * {s_h!r}")
                 emit(7, f"if {test} >= inside:")
-                emit(8, "te = ray_box(ox, oy, ca * ex + sa * ey, ca * ey - sa * ex, half_box)")
+                emit(8, "rux = ca * ex + sa * ey")
+                emit(8, "ruy = ca * ey - sa * ex")
+                _emit_ray_box(emit, 8)
                 emit(8, "if te < tb:")
                 emit(9, "tb = te")
                 emit(9, "qx = px + te * ex")
