@@ -81,21 +81,28 @@ def ticks_per_second(tick: Callable[[], object], min_time: float, max_ticks: int
     The run lasts ``min_time`` s or ``max_ticks`` calls, cut into ``batches``
     batches of about equal time; the fastest batch is the figure, because
     other load on the machine (here, a shared VM: it shows even in CPU time)
-    only ever adds time — ``timeit``'s reasoning.  One untimed call first: the
-    first tick digests sensor plans and allocates.
+    only ever adds time — ``timeit``'s reasoning.  A batch cut short by
+    ``max_ticks`` counts only if no full batch ran.  One untimed call first:
+    the first tick digests sensor plans and allocates.
     """
     tick()
-    best, done, start = 0.0, 0, clock()
+    batch_time = min_time / batches
+    best = short = 0.0
+    done, start = 0, clock()
     while done < max_ticks and clock() - start < min_time:
         ticks, t0 = 0, clock()
         while done + ticks < max_ticks:
             tick()
             ticks += 1
-            if clock() - t0 >= min_time / batches:
+            if clock() - t0 >= batch_time:
                 break
-        best = max(best, ticks / (clock() - t0))
+        elapsed = max(clock() - t0, 1e-9)
+        if elapsed >= batch_time:
+            best = max(best, ticks / elapsed)
+        else:
+            short = max(short, ticks / elapsed)
         done += ticks
-    return best
+    return best or short
 
 
 def random_netlist(

@@ -65,6 +65,21 @@ def no_display() -> str | None:
     )
 
 
+def preflight(fps: int) -> ModuleType:
+    """pygame, once a window is known to be possible (``--fps`` >= 1, pygame installed, a display).
+
+    The CLI calls this before it builds the run and opens any output file, so
+    a refused ``--live`` costs nothing and overwrites no earlier trace.
+    """
+    if fps < 1:
+        raise LogicbotsError(f"--fps must be >= 1, got {fps}")
+    pygame = load_pygame()
+    reason = no_display()
+    if reason:
+        raise LogicbotsError(reason)
+    return pygame
+
+
 class LiveWindow:
     """A pygame window showing ``draw(caption)`` after every tick, at ``fps`` ticks a second.
 
@@ -73,12 +88,7 @@ class LiveWindow:
     """
 
     def __init__(self, draw: Callable[[str], Image.Image], fps: int, title: str) -> None:
-        if fps < 1:
-            raise LogicbotsError(f"--fps must be >= 1, got {fps}")
-        self.pygame = pg = load_pygame()
-        reason = no_display()
-        if reason:
-            raise LogicbotsError(reason)
+        self.pygame = pg = preflight(fps)
         self.draw = draw
         self.fps = fps
         self.paused = False

@@ -92,5 +92,10 @@ def test_ticks_per_second_reports_the_fastest_batch(monkeypatch):
         now[0] += next(costs)
 
     assert bench.ticks_per_second(tick, min_time=0.5, max_ticks=10**6) == pytest.approx(100.0, rel=0.01)
-    now[0], costs = 0.0, iter([0.0] + [0.02] * 1000)
+    # Cut short by max_ticks: the full first batch (20 ms ticks) counts, not
+    # the two 1 ms ticks that end the run.
+    now[0], costs = 0.0, iter([0.0] + [0.02] * 5 + [0.001] * 2)
     assert bench.ticks_per_second(tick, min_time=0.5, max_ticks=7) == pytest.approx(50.0, rel=0.01)
+    # A run shorter than one batch still gives a figure, even on a clock that did not move.
+    now[0], costs = 0.0, iter([0.0] * 4)
+    assert bench.ticks_per_second(tick, min_time=0.5, max_ticks=3) == pytest.approx(3e9)

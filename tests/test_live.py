@@ -14,8 +14,9 @@ import sys
 import time
 from pathlib import Path
 
-import pygame
 import pytest
+
+pygame = pytest.importorskip("pygame")
 
 from logicbots import live
 from logicbots.cli import main
@@ -201,3 +202,14 @@ def test_an_sdl_driver_that_cannot_open_is_an_error_not_a_traceback(capsys, monk
 )
 def test_refused_options(dummy_video, capsys, monkeypatch, args, message):
     assert refused(capsys, monkeypatch, *args) == message
+
+
+def test_a_refused_live_leaves_an_earlier_trace_alone(capsys, monkeypatch, tmp_path):
+    # The checks run before the trace file is opened (which would empty it).
+    trace = tmp_path / "run.jsonl"
+    trace.write_text("an earlier run\n")
+    for name in ("SDL_VIDEODRIVER", "DISPLAY", "WAYLAND_DISPLAY"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setattr(sys, "platform", "linux")
+    assert refused(capsys, monkeypatch, "--live", "--trace", str(trace)).startswith("error: no display")
+    assert trace.read_text() == "an earlier run\n"

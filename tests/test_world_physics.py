@@ -254,3 +254,34 @@ def test_small_world_steps_like_the_reference_world():
     a = wander(World(s, np.random.default_rng(4)), 200)
     b = wander(World(s, np.random.default_rng(4), sensing="reference"), 200)
     assert a.state_hash() == b.state_hash() and a.collisions == b.collisions
+
+
+def test_a_world_with_no_robots_drives_steps_and_senses():
+    for sensing in ("fast", "reference"):
+        w = World(parse_scenario("robots: 0\n"), np.random.default_rng(1), sensing=sensing)
+        w.drive(np.zeros(0), np.zeros(0))
+        w.step()
+        assert w.tick == 1 and w.sense(SPECS).shape == (len(SPECS), 0)
+
+
+class _Layout(dict):
+    """A stand-in for pymunk 7.4's ``get_body_layout`` answer: field -> (column, width)."""
+
+    float_stride = 6
+
+
+def test_body_columns_follow_pymunk_layout(monkeypatch):
+    import pymunk.batch as pb
+
+    import logicbots.world.world as world_module
+
+    F = pb.BodyFields
+    layout_74 = _Layout({F.ANGLE: (0, 1), F.POSITION: (1, 2), F.VELOCITY: (3, 2), F.ANGULAR_VELOCITY: (5, 1)})
+    monkeypatch.setattr(pb, "get_body_layout", lambda fields: layout_74, raising=False)
+    assert world_module._position_angle_columns() == (slice(1, 3), 0)
+    moved = _Layout({F.POSITION: (0, 2), F.ANGLE: (2, 1), F.ANGULAR_VELOCITY: (3, 1), F.VELOCITY: (4, 2)})
+    monkeypatch.setattr(pb, "get_body_layout", lambda fields: moved)
+    with pytest.raises(RuntimeError, match="velocity and spin"):
+        world_module._position_angle_columns()
+    monkeypatch.delattr(pb, "get_body_layout")
+    assert world_module._position_angle_columns() == (slice(0, 2), 2)  # pymunk 7.3

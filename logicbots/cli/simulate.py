@@ -12,7 +12,7 @@ from typing import IO, TYPE_CHECKING, Callable
 
 from ..errors import LogicbotsError, cannot_write
 from ..ir import MOTOR_COMMANDS
-from ..live import LiveWindow, WindowClosed
+from ..live import LiveWindow, WindowClosed, preflight
 from ..run import RunSummary, Simulation, TickRecord
 from ..simulate import TraceWriter, VcdRecorder, driving_behavior, fan_out, prepare
 from .progress import Progress
@@ -72,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
         raise LogicbotsError("--live and --step cannot be combined: the window single-steps (space, then s)")
     if args.render:
         _check_render_args(args)
+    if args.live:
+        preflight(args.fps)
     for path in (args.render, args.vcd):
         if path:
             _check_writable(path)

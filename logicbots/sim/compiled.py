@@ -43,7 +43,7 @@ another register reads that register's *old* value: a shift register shifts).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 import numpy as np
@@ -116,20 +116,25 @@ class Program:
     n_sources: int  # rows 0..n_sources-1: inputs, random bits, registers
     source: str  # the generated numpy code (for reading and debugging)
     code: object  # compiled code object defining ``bind(rows)``
-    int_source: str  # the generated one-word code on Python ints, ``kernel(sources)`` -> every row
+    int_body: str  # ``def kernel(src):`` and the one-word logic on Python ints, up to its return
+    _kernels: dict = field(default_factory=dict, compare=False, repr=False)
 
     def int_kernel(self, rows: Sequence[int]) -> Callable[[list[int]], tuple[int, ...]]:
         """The one-word logic as a function returning just the buffer ``rows`` wanted, in order.
 
         The buffer-filling ``comb`` wants every row; a tick needs only
         outputs, probes and next states, and returning just those spares
-        building and indexing the full list.
+        building and indexing the full list.  Compiled once per row list.
         """
-        body = self.int_source.rsplit("\n    return ", 1)[0]
-        ret = "".join(f"r{k}, " for k in rows)
-        namespace = {"M": (1 << 64) - 1}
-        exec(compile(f"{body}\n    return ({ret})\n", f"<compiled netlist {self.netlist.name}, one word>", "exec"), namespace)
-        return namespace["kernel"]
+        key = tuple(rows)
+        kernel = self._kernels.get(key)
+        if kernel is None:
+            ret = "".join(f"r{k}, " for k in key)
+            namespace = {"M": (1 << 64) - 1}
+            source = f"{self.int_body}    return ({ret})\n"
+            exec(compile(source, f"<compiled netlist {self.netlist.name}, one word>", "exec"), namespace)
+            kernel = self._kernels[key] = namespace["kernel"]
+        return kernel
 
     @property
     def n_rows(self) -> int:
@@ -202,9 +207,8 @@ def compile_netlist(netlist: Netlist) -> Program:
     for net in netlist.nets_of(Op.CONST):
         k_lines.append(f"    {r(net)} = {'M' if netlist.cells[net].param else 0}")
     k_lines += [f"    {line}" for line in ints]
-    k_lines.append("    return [" + ", ".join(f"r{k}" for k in range(len(layout))) + "]")
-    int_source = "\n".join(k_lines) + "\n"
-    return Program(netlist, tuple(row_of), n_sources, source, code, int_source)
+    int_body = "\n".join(k_lines) + "\n"
+    return Program(netlist, tuple(row_of), n_sources, source, code, int_body)
 
 
 _NAMESPACE = {
@@ -314,10 +318,11 @@ class Evaluator:
     def _step_one_word(self, inputs: np.ndarray, rand: np.ndarray) -> StepResult:
         """``step`` for up to 64 lanes, on Python ints from packing to unpacking.
 
-        The kernel's values stay in a list: only the outputs and probes are
-        turned back into an array and only the registers are written to the
-        buffer (so between ticks the buffer holds the register state, which is
-        all that ``state``, ``step_packed`` and ``combinational`` read of it).
+        The step kernel returns only the outputs, probes and next states:
+        the outputs and probes become the result arrays and only the
+        registers are written to the buffer (so between ticks the buffer holds
+        the register state, which is all that ``state``, ``step_packed`` and
+        ``combinational`` read of it).
         """
         weights = self._lane_weights
         sources = (inputs @ weights).tolist() if self.n_inputs else []

@@ -34,7 +34,7 @@ import numpy as np
 
 from .sensing import RADIUS, Ambient, GroundTruth, Plan
 
-#: Up to this many robots in the world, sense with this module.
+#: Below this many robots in the world, sense with this module (the world's ``drive`` switches with it).
 SCALAR_BELOW = 16
 
 INF = math.inf
@@ -80,9 +80,11 @@ class _Digest:
     """A plan's per-sensor constants and its compiled kernel, made once per plan (of one sensor or more).
 
     The plan is reused every tick, so none of this is worth recomputing per
-    call; building it costs a few hundred microseconds once.  Each per-sensor
-    tuple carries ``u``, the sensor's axis among the plan's distinct offsets:
-    sensors on one axis share its cos and sin, computed once per robot.
+    call; building it costs a few hundred microseconds once.  The per-sensor
+    tuples of robot, box, wall and light sensors carry ``u``, the sensor's
+    axis among the plan's distinct offsets: sensors on one axis share its cos
+    and sin, computed once per robot.  (Switches carry their raw offset: their
+    axis is needed only while the robot touches something.)
     """
 
     def __init__(self, plan: Plan) -> None:
@@ -118,9 +120,9 @@ class _Digest:
         # Box sensors with the same cone (a photocell and a short-range "near"
         # cell on one axis) see the same nearest box point: one computation
         # per distinct cone, then each row applies its own range.
-        cones: dict[tuple[float, float, float, float], list[int]] = {}
+        cones: dict[tuple[int, float, float, float], list[int]] = {}
         for k in box_rows:
-            cones.setdefault((off[k], ch[k], ce[k], sh[k]), []).append(k)
+            cones.setdefault((axis(k), ch[k], ce[k], sh[k]), []).append(k)
         self.box_cones = [
             (
                 axis(rows[0]),
@@ -141,10 +143,10 @@ class _Digest:
             (k, axis(k), (rng[k] + RADIUS) * (1.0 + BOUND_SLACK), rng[k], ch[k], ce[k], sh[k]) for k in obstacle_rows
         ]
         # Light sensors on the same axis sample the ambient field at the same
-        # point: one lookup per distinct offset, shared by its rows.
-        groups: dict[float, list[int]] = {}
+        # point: one lookup per distinct axis, shared by its rows.
+        groups: dict[int, list[int]] = {}
         for k in plan.light_rows.tolist():
-            groups.setdefault(off[k], []).append(k)
+            groups.setdefault(axis(k), []).append(k)
         self.light_groups = [(axis(rows[0]), rows) for rows in groups.values()]
         self.light_rows = [k for rows in groups.values() for k in rows]
         # A switch's axis is only needed while the robot touches something:

@@ -492,7 +492,9 @@ class World:
         if left.shape != (self.n_robots,) or right.shape != (self.n_robots,):
             raise ValueError(f"drive wants two arrays of {self.n_robots} wheel speeds")
         dt = self.dt
-        if self.sensing == "fast" and self.n_robots < SCALAR_BELOW:
+        # Small worlds drive on plain floats for the reason they sense on them
+        # (numpy's per-call cost), so both switch at the same population.
+        if self.sensing == "fast" and 0 < self.n_robots < SCALAR_BELOW:
             self._drive_few(left.tolist(), right.tolist())
             return
         forward = (left + right) / 2
