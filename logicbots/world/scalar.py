@@ -397,7 +397,7 @@ def _kernel_source(d: "_Digest") -> str:
 
 
 _DIGESTS: dict[int, _Digest] = {}
-_LATTICES: dict[int, tuple[np.ndarray, list]] = {}
+_FIELDS: dict[int, tuple[Ambient, tuple]] = {}
 
 
 def _digest(plan: Plan) -> _Digest:
@@ -410,15 +410,22 @@ def _digest(plan: Plan) -> _Digest:
     return hit
 
 
-def _lattice_rows(lattice: np.ndarray) -> list | None:
-    """The ambient lattice as nested lists (cached by identity), or None if too large to copy."""
-    if lattice.size > LATTICE_LIST_MAX:
-        return None
-    hit = _LATTICES.get(id(lattice))
-    if hit is None or hit[0] is not lattice:
-        if len(_LATTICES) >= 16:
-            _LATTICES.clear()
-        hit = _LATTICES[id(lattice)] = (lattice, lattice.tolist())
+def _field(ambient: Ambient) -> tuple:
+    """What the kernel reads of the ambient light field, made once per field (cached by identity).
+
+    ``(flat?, level, variation, spacing, top, rows, lattice)``: ``rows`` is
+    the lattice as nested lists (quicker to index than ``ndarray.item``), or
+    None when the field is flat or the lattice too large to copy.
+    """
+    hit = _FIELDS.get(id(ambient))
+    if hit is None or hit[0] is not ambient:
+        if len(_FIELDS) >= 16:
+            _FIELDS.clear()
+        lat = ambient.lattice
+        flat = ambient.variation == 0
+        rows = None if flat or lat.size > LATTICE_LIST_MAX else lat.tolist()
+        field = (flat, ambient.level, ambient.variation, ambient.spacing, lat.shape[0] - 1.000001, rows, lat)
+        hit = _FIELDS[id(ambient)] = (ambient, field)
     return hit[1]
 
 
@@ -449,17 +456,7 @@ def sense_scalar(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarr
         size,
         truth.box_light,
     )
-    flat = ambient.variation == 0
-    lat = ambient.lattice
-    field = (
-        flat,
-        ambient.level,
-        ambient.variation,
-        ambient.spacing,
-        lat.shape[0] - 1.000001,
-        None if flat else _lattice_rows(lat),
-        lat,
-    )
+    field = _field(ambient)
     touches: dict[int, list[tuple[float, float]]] = {}
     if d.switches:
         for r, nx, ny in truth.contacts.rows:
