@@ -13,7 +13,7 @@ tick while paused, ``q``, Esc or closing the window stops the run
 (:class:`WindowClosed`).  When the run ends by itself the last frame stays up
 for :data:`HOLD_SECONDS`, or until a key or a close.
 
-pygame is an optional extra (``pip install "logicbots[live]"``); it is
+pygame is an optional extra (``pip install -e ".[live]"``); it is
 imported only when a window is opened.
 """
 
@@ -48,7 +48,10 @@ def load_pygame() -> ModuleType:
     try:
         import pygame
     except ImportError:
-        raise LogicbotsError('--live needs pygame, which is not installed: pip install "logicbots[live]"') from None
+        raise LogicbotsError(
+            '--live needs pygame, which is not installed: pip install -e ".[live]" in the logicbots checkout, '
+            "or pip install pygame"
+        ) from None
     return pygame
 
 

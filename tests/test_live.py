@@ -176,7 +176,7 @@ def refused(capsys, monkeypatch, *args: str) -> str:
 def test_without_pygame_it_says_how_to_install_it(capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "pygame", None)  # import pygame raises ImportError
     err = refused(capsys, monkeypatch, "--live")
-    assert err == 'error: --live needs pygame, which is not installed: pip install "logicbots[live]"\n'
+    assert err == 'error: --live needs pygame, which is not installed: pip install -e ".[live]" in the logicbots checkout, or pip install pygame\n'
 
 
 def test_without_a_display_it_says_so(capsys, monkeypatch):

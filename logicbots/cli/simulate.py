@@ -35,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "the world or the step limit is reached. Without --scenario the "
             "paper's world is used (40 d arena, one lit 5 d box, 5 robots). "
             "--live shows the run in a window as it happens (needs pygame: "
-            'pip install "logicbots[live]").'
+            'pip install -e ".[live]" in the checkout).'
         ),
     )
     p.add_argument("netlist", nargs="?", help=".net file for robot groups that name none")
