@@ -47,33 +47,55 @@ BOUND_SLACK = 1e-9
 LATTICE_LIST_MAX = 1 << 18
 
 
-def _emit_ray_box(emit: Callable[[int, str], None], depth: int) -> None:
-    """Source setting ``te``: the first hit of the ray ``(ox, oy) + t (rux, ruy)`` (box frame) on [-h, h]².
+def _emit_ray_box(emit: Callable[[int, str], None], depth: int, track_point: bool) -> None:
+    """Source lowering ``tb`` to the first hit of the ray ``(ox, oy) + t (rux, ruy)`` (box frame) on [-h, h]², if nearer.
 
-    The slab method, inf if the ray misses, written out where it is used
-    (``h`` is ``half_box``): four of these per robot near the box made a
-    function call the largest item of a 5-robot tick left to cut.
+    The slab method, written out where it is used (``h`` is ``half_box``,
+    ``nox``/``pox`` are ``-h - ox``/``h - ox``, likewise for y): four of these
+    per robot near the box made a function call the largest item of a
+    5-robot tick left to cut.  The direction's sign orders a slab's two
+    crossings (rounding is monotonic, so ``nox / rux <= pox / rux`` for
+    ``rux > 0``; at a tie the values are equal).  A slab the ray runs
+    parallel to and outside of sets ``lo = INF``, which the tests below read
+    as a miss; the
+    second slab is skipped when the first already enters at or beyond ``tb``
+    (the hit, ``max(near, 0) >= lo``, could not lower it) or exits behind the
+    origin (``far <= hi < 0``: no hit).  ``track_point`` also moves ``(qx,
+    qy)``, the world point hit, with ``tb``.
     """
-    emit(depth, "te = INF")
-    emit(depth, "if rux != 0.0:")
-    emit(depth + 1, "ra = (-half_box - ox) / rux")
-    emit(depth + 1, "rb = (half_box - ox) / rux")
-    emit(depth + 1, "lo, hi = (ra, rb) if ra < rb else (rb, ra)")
-    emit(depth + 1, "hit = True")
+    emit(depth, "if rux > 0.0:")
+    emit(depth + 1, "lo = nox / rux")
+    emit(depth + 1, "hi = pox / rux")
+    emit(depth, "elif rux != 0.0:")
+    emit(depth + 1, "lo = pox / rux")
+    emit(depth + 1, "hi = nox / rux")
+    emit(depth, "elif -half_box <= ox <= half_box:")
+    emit(depth + 1, "lo = -INF")
+    emit(depth + 1, "hi = INF")
     emit(depth, "else:")
-    emit(depth + 1, "lo, hi, hit = -INF, INF, -half_box <= ox <= half_box")
-    emit(depth, "if hit:")
-    emit(depth + 1, "if ruy != 0.0:")
-    emit(depth + 2, "ra = (-half_box - oy) / ruy")
-    emit(depth + 2, "rb = (half_box - oy) / ruy")
-    emit(depth + 2, "lo2, hi2 = (ra, rb) if ra < rb else (rb, ra)")
+    emit(depth + 1, "lo = INF")
+    emit(depth, "if not (lo >= tb or hi < 0.0):")
+    emit(depth + 1, "if ruy > 0.0:")
+    emit(depth + 2, "lo2 = noy / ruy")
+    emit(depth + 2, "hi2 = poy / ruy")
+    emit(depth + 1, "elif ruy != 0.0:")
+    emit(depth + 2, "lo2 = poy / ruy")
+    emit(depth + 2, "hi2 = noy / ruy")
+    emit(depth + 1, "elif -half_box <= oy <= half_box:")
+    emit(depth + 2, "lo2 = -INF")
+    emit(depth + 2, "hi2 = INF")
     emit(depth + 1, "else:")
-    emit(depth + 2, "lo2, hi2, hit = -INF, INF, -half_box <= oy <= half_box")
-    emit(depth + 1, "if hit:")
-    emit(depth + 2, "near = lo if lo > lo2 else lo2")
-    emit(depth + 2, "far = hi if hi < hi2 else hi2")
-    emit(depth + 2, "if near <= far and far >= 0:")
-    emit(depth + 3, "te = near if near > 0.0 else 0.0")
+    emit(depth + 2, "lo2 = INF")
+    emit(depth + 2, "hi2 = -INF")
+    emit(depth + 1, "near = lo if lo > lo2 else lo2")
+    emit(depth + 1, "far = hi if hi < hi2 else hi2")
+    emit(depth + 1, "if near <= far and far >= 0:")
+    emit(depth + 2, "te = near if near > 0.0 else 0.0")
+    emit(depth + 2, "if te < tb:")
+    emit(depth + 3, "tb = te")
+    if track_point:
+        emit(depth + 3, "qx = px + te * ex")
+        emit(depth + 3, "qy = py + te * ey")
 
 
 class _Digest:
@@ -162,6 +184,74 @@ class _Digest:
         scope = {"INF": INF, "hypot": math.hypot, "sqrt": math.sqrt, "cos": math.cos, "sin": math.sin}
         exec(compile(self.source, "<scalar sensing kernel>", "exec"), scope)
         self.kernel = scope["kernel"]
+
+
+def _emit_box_cone(emit: Callable[[int, str], None], q: int, cone: tuple, x: str, y: str) -> None:
+    """Source for one box cone of :class:`_Digest` (axis ``(x, y)``): its rows' box distances, and light rows' hit point.
+
+    What the plain loop does, with the flags it kept written as branches:
+    the cone sees the box's nearest point (``tb = dist``), or, unless the
+    cone misses the box's bounding circle, the nearer edge-ray hit.  An
+    obstacle-only cone (its rows' nearest distances are all that it feeds)
+    tracks no hit point, and one with a single row starts ``tb`` at that
+    row's reading, so a ray that cannot lower it is dropped early in the
+    slab test; ``min`` of the same values is the same value.  Range tests
+    implied by the cone's own reach are not repeated.
+    """
+    _, reach_k, obstacle_only, c_h, c_e, s_h, rows, obstacles = cone
+    single = obstacle_only and len(rows) == 1
+    emit(3, f"if not dist - 0.5 > {reach_k!r}:")
+    depth = 4
+    if obstacle_only:
+        # A sensor that already sees something nearer than the box cannot change.
+        emit(4, "if " + " or ".join(f"t{r} > dist - slack" for r in obstacles) + ":")
+        depth = 5
+
+    def apply(depth: int, lowered_only: bool) -> None:
+        # ``lowered_only``: tb started at the single row's reading and can only have fallen.
+        if not obstacle_only:
+            emit(depth, f"tb{q} = tb")
+            emit(depth, f"qx{q} = qx")
+            emit(depth, f"qy{q} = qy")
+        for r, rng_r, is_obstacle in rows:
+            d = depth
+            if rng_r < reach_k:
+                emit(d, f"if not dist - 0.5 > {rng_r!r}:")
+                d += 1
+            if lowered_only:
+                emit(d, f"t{r} = tb")
+            elif is_obstacle:
+                emit(d, f"if tb < t{r}:")
+                emit(d + 1, f"t{r} = tb")
+            else:
+                emit(d, f"see{r} = tb - 0.5 <= {rng_r!r}")
+
+    emit(depth, f"if dist == 0 or wx * {x} + wy * {y} >= dist * {c_h!r}:")
+    emit(depth + 1, "tb = dist")
+    if not obstacle_only:
+        emit(depth + 1, "qx = px + wx")
+        emit(depth + 1, "qy = py + wy")
+    apply(depth + 1, False)
+    if c_e > 0.0:
+        # Unless inside the box's bounding circle, a cone that misses it sees it with neither edge ray.
+        emit(depth, f"elif not dc2 > bound2 or not ((along := -(dcx * {x} + dcy * {y})) * {c_e!r} "
+                    f"+ (across := abs(dcy * {x} - dcx * {y})) * {s_h!r} < 0.0 "
+                    f"or across * {c_e!r} - along * {s_h!r} > bound):")
+    else:
+        emit(depth, "else:")
+    depth += 1
+    emit(depth, f"tb = t{rows[0][0]}" if single else "tb = INF")
+    if not obstacle_only:
+        emit(depth, "qx = px + wx")
+        emit(depth, "qy = py + wy")
+    for sign, test in (("+-", "wx * ey - wy * ex"), ("-+", "wy * ex - wx * ey")):
+        emit(depth, f"ex = {x} * {c_e!r} {sign[0]} {y} * {s_h!r}")
+        emit(depth, f"ey = {y} * {c_e!r} {sign[1]} {x} * {s_h!r}")
+        emit(depth, f"if {test} >= inside:")
+        emit(depth + 1, "rux = ca * ex + sa * ey")
+        emit(depth + 1, "ruy = ca * ey - sa * ex")
+        _emit_ray_box(emit, depth + 1, not obstacle_only)
+    apply(depth, single)
 
 
 def _kernel_source(d: "_Digest") -> str:
@@ -275,54 +365,14 @@ def _kernel_source(d: "_Digest") -> str:
         emit(3, "dist = hypot(vx, vy)")
         emit(3, "wx = ca * vx - sa * vy")
         emit(3, "wy = sa * vx + ca * vy")
-        for q, (u, reach_k, obstacle_only, c_h, c_e, s_h, rows, obstacles) in enumerate(d.box_cones):
-            x, y = ax[u], ay[u]
-            emit(3, f"if not dist - 0.5 > {reach_k!r}:")
-            if obstacle_only:
-                # A sensor that already sees something nearer than the box cannot change.
-                emit(4, "if " + " or ".join(f"t{r} > dist - slack" for r in obstacles) + ":")
-            else:
-                emit(4, "if True:")
-            emit(5, f"if dist == 0 or wx * {x} + wy * {y} >= dist * {c_h!r}:")
-            emit(6, "tb = dist")
-            emit(6, "qx = px + wx")
-            emit(6, "qy = py + wy")
-            emit(6, "seen = True")
-            emit(5, "else:")
-            emit(6, "seen = True")
-            if c_e > 0.0:
-                emit(6, "if dc2 > bound2:  # misses the box's bounding circle: neither edge ray can hit")
-                emit(7, f"along = -(dcx * {x} + dcy * {y})")
-                emit(7, f"across = abs(dcy * {x} - dcx * {y})")
-                emit(7, f"seen = not (along * {c_e!r} + across * {s_h!r} < 0.0 or across * {c_e!r} - along * {s_h!r} > bound)")
-            emit(6, "if seen:")
-            emit(7, "tb = INF")
-            emit(7, "qx = px + wx")
-            emit(7, "qy = py + wy")
-            emit(7, f"inside = {-BOUND_SLACK!r} * (1.0 + dist)")
-            for sign, test in (("+-", "wx * ey - wy * ex"), ("-+", "wy * ex - wx * ey")):
-                emit(7, f"ex = {x} * {c_e!r} {sign[0]} {y} * {s_h!r}")
-                emit(7, f"ey = {y} * {c_e!r} {sign[1]} {x} * {s_h!r}")
-                emit(7, f"if {test} >= inside:")
-                emit(8, "rux = ca * ex + sa * ey")
-                emit(8, "ruy = ca * ey - sa * ex")
-                _emit_ray_box(emit, 8)
-                emit(8, "if te < tb:")
-                emit(9, "tb = te")
-                emit(9, "qx = px + te * ex")
-                emit(9, "qy = py + te * ey")
-            emit(5, "if seen:")
-            if not obstacle_only:
-                emit(6, f"tb{q} = tb")
-                emit(6, f"qx{q} = qx")
-                emit(6, f"qy{q} = qy")
-            for r, rng_r, is_obstacle in rows:
-                emit(6, f"if not dist - 0.5 > {rng_r!r}:")
-                if is_obstacle:
-                    emit(7, f"if tb < t{r}:")
-                    emit(8, f"t{r} = tb")
-                else:
-                    emit(7, f"see{r} = tb - 0.5 <= {rng_r!r}")
+        # Shared by every cone's edge rays: the same operands give the same floats.
+        emit(3, f"inside = {-BOUND_SLACK!r} * (1.0 + dist)")
+        emit(3, "nox = -half_box - ox")
+        emit(3, "pox = half_box - ox")
+        emit(3, "noy = -half_box - oy")
+        emit(3, "poy = half_box - oy")
+        for q, cone in enumerate(d.box_cones):
+            _emit_box_cone(emit, q, cone, ax[cone[0]], ay[cone[0]])
     for k, rng_k in d.nearest:
         prox(2, f"val{k}", f"t{k}", rng_k, " = ")
     if d.light_groups:
