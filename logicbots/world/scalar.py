@@ -292,17 +292,32 @@ def _kernel_source(d: "_Digest") -> str:
     for u, o in enumerate(d.offsets):
         emit(2, f"{ax[u]} = cos(h + {o!r})")
         emit(2, f"{ay[u]} = sin(h + {o!r})")
-    emit(2, " = ".join(cs) + " = 0.0")
+    # Rows assigned outright below need no start value; the rest (acoustic sums) start at 0.
+    assigned = {k for k, _ in d.nearest} | set(d.light_rows) | set(d.motion_rows) | {k for k, *_ in d.switches}
+    if len(assigned) < n_s:
+        emit(2, " = ".join(cs[k] for k in range(n_s) if k not in assigned) + " = 0.0")
     if t_rows:
         emit(2, " = ".join(f"t{k}" for k in t_rows) + " = INF")
     if d.robot_sensors or light_cones:
-        # Every other robot's centre from this one, and its squared distance.
-        emit(2, "rel = [(rx := x - px, ry := y - py, rx * rx + ry * ry) for x, y in points]")
-        emit(2, "del rel[i]")
+        # Every other robot's centre; the loops below take its offset from this
+        # one where they need it (no list of offsets built per robot).
+        emit(2, "others = points[:i] + points[i + 1 :]")
+    # With robot sensors the loop over others below also finds m2, the nearest
+    # other robot's squared distance if within reach2, which lets a shading
+    # test that no robot can pass skip its loop.
+    track_m2 = bool(d.robot_sensors and light_cones)
     if d.robot_sensors:
-        emit(2, "for dx, dy, d2 in rel:")
+        if track_m2:
+            emit(2, "m2 = INF")
+        emit(2, "for x, y in others:")
+        emit(3, "dx = x - px")
+        emit(3, "dy = y - py")
+        emit(3, "d2 = dx * dx + dy * dy")
         emit(3, f"if d2 > {d.reach2!r}:")
         emit(4, "continue")
+        if track_m2:
+            emit(3, "if d2 < m2:")
+            emit(4, "m2 = d2")
         emit(3, "dist = hypot(dx, dy)")
         for k, u, lim2, loud, c_h, s_h, rng_k in d.robot_sensors:
             # (d2 is within the widest sensor's limit already.)
@@ -409,8 +424,14 @@ def _kernel_source(d: "_Digest") -> str:
         emit(4, "length2 = 1e-300")
         emit(3, f"near = (sqrt(length2) + 0.5) * {1.0 + BOUND_SLACK!r} + {BOUND_SLACK!r}")
         emit(3, "near2 = near * near")
-        emit(3, "for cx, cy, c2 in rel:")
-        emit(4, "if c2 > near2:")
+        if track_m2:
+            # Every other robot is beyond near: those the robot loop skipped lie beyond reach2 >= near2.
+            emit(3, f"for x, y in (() if m2 > near2 and not near2 > {d.reach2!r} else others):")
+        else:
+            emit(3, "for x, y in others:")
+        emit(4, "cx = x - px")
+        emit(4, "cy = y - py")
+        emit(4, "if cx * cx + cy * cy > near2:")
         emit(5, "continue")
         emit(4, "s = (cx * sx + cy * sy) / length2")
         emit(4, "s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)")
