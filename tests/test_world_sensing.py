@@ -392,3 +392,18 @@ def test_noisy_rows_are_drawn_in_runs_with_the_numbers_of_one_draw_per_row():
     # must be the numbers of one normal(0, sigma, n) draw per noisy row, in order.
     expected = [twin.rng.normal(0.0, s, size=3).tolist() if s else [0.0] * 3 for s in sigmas]
     assert w.sense(specs).tolist() == expected
+
+
+def test_scalar_shading_with_robot_sensors_finds_blockers_out_of_their_reach():
+    # The kernel skips a shading loop when the robot-sensor loop saw no robot
+    # within the sight line's reach; a blocker beyond the infrared's reach
+    # (but on a longer sight line) must still shade, and one beside a short
+    # sight line must not.
+    light, ir = spec("light", 0, 60, 6), spec("infrared", 0, 30, 0.5)
+    far_blocker = posed((20, 13, 90), (20, 16, 0))  # 3 d ahead, infrared reach 1.5 d
+    assert far_blocker.sense([light, ir])[0, 0] == pytest.approx(0.2)
+    near_blocker = posed((20, 13, 90), (20, 14.2, 0))
+    assert near_blocker.sense([light, ir])[0, 0] == pytest.approx(0.2)
+    beside = posed((20, 16.5, 90), (17, 16.5, 0))  # gap 0.5 of 6 to the box face
+    assert beside.sense([light, spec("infrared", 0, 30, 1.5)])[0, 0] == pytest.approx(0.2 + 1 - 0.5 / 6)
+    assert posed((20, 13, 90), (21.5, 15, 0)).sense([light, ir])[0, 0] == pytest.approx(0.2 + 1 / 3)
