@@ -57,11 +57,10 @@ def _emit_ray_box(emit: Callable[[int, str], None], depth: int, track_point: boo
     crossings (rounding is monotonic, so ``nox / rux <= pox / rux`` for
     ``rux > 0``; at a tie the values are equal).  A slab the ray runs
     parallel to and outside of sets ``lo = INF``, which the tests below read
-    as a miss; the
-    second slab is skipped when the first already enters at or beyond ``tb``
-    (the hit, ``max(near, 0) >= lo``, could not lower it) or exits behind the
-    origin (``far <= hi < 0``: no hit).  ``track_point`` also moves ``(qx,
-    qy)``, the world point hit, with ``tb``.
+    as a miss; the second slab is skipped when the first already enters at
+    or beyond ``tb`` (the hit, ``max(near, 0) >= lo``, could not lower it) or
+    exits behind the origin (``far <= hi < 0``: no hit).  ``track_point``
+    also moves ``(qx, qy)``, the world point hit, with ``tb``.
     """
     emit(depth, "if rux > 0.0:")
     emit(depth + 1, "lo = nox / rux")
