@@ -457,13 +457,12 @@ class Grid:
         reach = self._reach(radius)
         m = len(self.order)
         if len(idx) == m and np.array_equal(idx, np.arange(m)):
-            qi, slot = self._each_pair_twice(reach, radius)
-        else:
-            qi, slot = self._expand(*self._rows(np.take(self.cid, idx), -reach, reach))
-            mine = np.empty(m, dtype=np.int64)
-            mine[self.order] = np.arange(m)  # each robot's own slot
-            other = np.flatnonzero(slot != np.take(np.take(mine, idx), qi))
-            qi, slot = np.take(qi, other), np.take(slot, other)
+            return self._each_pair_twice(reach, radius)
+        qi, slot = self._expand(*self._rows(np.take(self.cid, idx), -reach, reach))
+        mine = np.empty(m, dtype=np.int64)
+        mine[self.order] = np.arange(m)  # each robot's own slot
+        other = np.flatnonzero(slot != np.take(np.take(mine, idx), qi))
+        qi, slot = np.take(qi, other), np.take(slot, other)
         dx = np.take(self.sx, slot)
         dx -= np.take(px, qi)
         dy = np.take(self.sy, slot)
@@ -473,14 +472,16 @@ class Grid:
         keep = np.flatnonzero(d2 <= radius * radius)
         return np.take(qi, keep), np.take(dx, keep), np.take(dy, keep), np.take(d2, keep)
 
-    def _each_pair_twice(self, reach: int, radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """(robot, neighbour slot) of every pair within ``radius``, every robot querying, sorted.
+    def _each_pair_twice(self, reach: int, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``pairs`` when every robot queries: (robot, dx, dy, dx² + dy²) of every pair within ``radius``.
 
         Each unordered pair is found once, from the robot whose neighbour
         lies ahead of it (later rows; or its own row to the right; or its
         own cell at a later slot): half the candidates of asking every robot
         about all its neighbour cells.  Then both directions, sorted by
-        robot and slot: the order ``near`` gives.
+        robot and slot (the order ``near`` gives); the reverse direction's
+        offset is the negated one, exactly (``a - b == -(b - a)`` in IEEE
+        arithmetic), and its squared distance the same.
         """
         m = len(self.order)
         lo, hi = self._rows(np.take(self.cid, self.order), 0, reach)
@@ -490,13 +491,17 @@ class Grid:
         dx -= np.take(self.sx, s)
         dy = np.take(self.sy, t)
         dy -= np.take(self.sy, s)
-        keep = np.flatnonzero(dx * dx + dy * dy <= radius * radius)
-        s, t = np.take(s, keep), np.take(t, keep)
+        d2 = dx * dx
+        d2 += dy * dy
+        keep = np.flatnonzero(d2 <= radius * radius)
+        s, t, dx, dy, d2 = (np.take(a, keep) for a in (s, t, dx, dy, d2))
         key = np.concatenate((np.take(self.order, s) * m + t, np.take(self.order, t) * m + s))
-        key.sort()
-        robot = key // m
-        key -= robot * m
-        return robot, key
+        by_robot = np.argsort(key)
+        robot = np.take(key, by_robot) // m
+        dx = np.take(np.concatenate((dx, -dx)), by_robot)
+        dy = np.take(np.concatenate((dy, -dy)), by_robot)
+        d2 = np.take(np.concatenate((d2, d2)), by_robot)
+        return robot, dx, dy, d2
 
 
 # ---------------------------------------------------------------- sensing
