@@ -213,3 +213,11 @@ def test_a_refused_live_leaves_an_earlier_trace_alone(capsys, monkeypatch, tmp_p
     monkeypatch.setattr(sys, "platform", "linux")
     assert refused(capsys, monkeypatch, "--live", "--trace", str(trace)).startswith("error: no display")
     assert trace.read_text() == "an earlier run\n"
+
+
+def test_render_and_live_share_each_frame(dummy_video, capsys, monkeypatch, tmp_path):
+    drawn = []
+    original = render.render_frame
+    monkeypatch.setattr(render, "render_frame", lambda *a, **k: drawn.append(1) or original(*a, **k))
+    summary(capsys, "--live", "--render", str(tmp_path / "run.gif"), "--every", "1")
+    assert len(drawn) == 21  # tick 0 and each of the 20 ticks, drawn once for both

@@ -99,6 +99,7 @@ def _run_recorded(args: argparse.Namespace, sim: Simulation) -> tuple[VcdRecorde
     """Tick the run with what the options ask for: trace, VCD capture, frames, a window, --step or a progress bar."""
     callbacks = []
     film = vcd = None
+    draw = _drawer(sim) if args.render or args.live else None  # one frame a tick, shared by both
     try:  # the trace is written tick by tick: a full disk shows up mid-run
         with ExitStack() as stack:
             if args.trace:
@@ -108,11 +109,11 @@ def _run_recorded(args: argparse.Namespace, sim: Simulation) -> tuple[VcdRecorde
                 callbacks.append(vcd)
             if args.render:
                 every = args.every or max(1, math.ceil(sim.scenario.steps / MAX_FRAMES))
-                film = _Film(sim, every, keep_all=not args.render.lower().endswith(".png"))
+                film = _Film(sim, draw, every, keep_all=not args.render.lower().endswith(".png"))
                 callbacks.append(film)
             if args.live:
                 names = ", ".join(sorted({c.netlist.name for c in sim.controllers}))
-                callbacks.append(stack.enter_context(LiveWindow(_drawer(sim), args.fps, f"logicbots: {names}")))
+                callbacks.append(stack.enter_context(LiveWindow(draw, args.fps, f"logicbots: {names}")))
             if args.step:
                 callbacks.append(_Stepper(sim))
             else:
@@ -196,8 +197,15 @@ def _drawer(sim: Simulation) -> Callable[[str], Image.Image]:
     kinds = {world.resolve_specs(c.netlist.sensors) for c in sim.controllers if len(c.robots)}
     specs = kinds.pop() if len(kinds) == 1 else ()
 
+    last: dict[tuple[int, str], Image.Image] = {}
+
     def draw(caption: str) -> Image.Image:
-        return render.render_frame(world.snapshot(), world.box_path, specs, world.robot_groups, caption=caption)
+        # --render and --live asking for the same tick's frame get one drawing.
+        key = (world.tick, caption)
+        if key not in last:
+            last.clear()
+            last[key] = render.render_frame(world.snapshot(), world.box_path, specs, world.robot_groups, caption=caption)
+        return last[key]
 
     return draw
 
@@ -205,14 +213,14 @@ def _drawer(sim: Simulation) -> Callable[[str], Image.Image]:
 class _Film:
     """``--render``: a frame every ``every`` ticks and at the end (only the end for .png)."""
 
-    def __init__(self, sim: Simulation, every: int, keep_all: bool) -> None:
+    def __init__(self, sim: Simulation, draw: Callable[[str], Image.Image], every: int, keep_all: bool) -> None:
         from ..world import render
 
         self.render = render
         self.sim = sim
         self.every = every
         self.keep_all = keep_all
-        self.draw = _drawer(sim)
+        self.draw = draw
         self.frames: list[Image.Image] = [self.draw("")] if keep_all else []
         self._drawn = sim.world.tick if keep_all else -1
 
