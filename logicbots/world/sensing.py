@@ -664,6 +664,13 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
                 out[sel[loud_rows][:, None], who] = loud
             nearest[g[:, None], who] = np.minimum.reduceat(tp, starts, axis=1)
 
+    def cones(sensors: np.ndarray, who: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The apexes of robots ``who`` and the cones of rows ``sensors``, as the ``*_in_cones`` tests take them."""
+        return (
+            px[who], py[who], _cols(ax[sensors], who), _cols(ay[sensors], who),
+            ch[sensors], ce[sensors], sh[sensors],
+        )
+
     # The box, for obstacle and light sensors: only robots close enough look.
     box_rows = plan.box_rows
     box = None
@@ -673,18 +680,7 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
         dcx, dcy = px - bc[0], py - bc[1]
         near_box = np.flatnonzero(dcx * dcx + dcy * dcy <= far * far)
         if len(near_box):
-            box = (near_box,) + box_in_cones(
-                px[near_box],
-                py[near_box],
-                _cols(ax[box_rows], near_box),
-                _cols(ay[box_rows], near_box),
-                ch[box_rows],
-                ce[box_rows],
-                sh[box_rows],
-                bc,
-                truth.box_angle,
-                truth.box_size,
-            )
+            box = (near_box,) + box_in_cones(*cones(box_rows, near_box), bc, truth.box_angle, truth.box_size)
 
     # Walls and the box join the robots for obstacle sensors.
     obst = plan.obstacle_rows
@@ -698,16 +694,7 @@ def _sense(plan: Plan, truth: GroundTruth, ambient: Ambient, idx: np.ndarray) ->
         edge = np.minimum(np.minimum(px, size - px), np.minimum(py, size - py))
         near_wall = np.flatnonzero(edge <= reach)
         if len(near_wall):
-            tw = walls_in_cones(
-                px[near_wall],
-                py[near_wall],
-                _cols(ax[obst], near_wall),
-                _cols(ay[obst], near_wall),
-                ch[obst],
-                ce[obst],
-                sh[obst],
-                size,
-            )
+            tw = walls_in_cones(*cones(obst, near_wall), size)
             nearest[at[:, None], near_wall] = np.minimum(_cols(nearest[at], near_wall), tw)
     if len(rows):
         mins = ~plan.acoustic
