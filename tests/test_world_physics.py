@@ -183,10 +183,14 @@ def test_same_seed_is_bit_identical_over_500_ticks():
     assert c.state_hash() != a.state_hash()
 
 
-def test_reference_io_path_steps_identically():
-    s = parse_scenario("arena: {size: 20}\nrobots: 30\n")
-    a = wander(World(s, np.random.default_rng(2)), 150)
-    b = wander(World(s, np.random.default_rng(2), sensing="reference"), 150)
+@pytest.mark.parametrize(
+    ("arena", "robots", "seed", "ticks"),
+    [(20, 30, 2, 150), (16, 9, 4, 200)],  # the array path, and the plain-float path of small worlds
+)
+def test_reference_io_path_steps_identically(arena, robots, seed, ticks):
+    s = parse_scenario(f"arena: {{size: {arena}}}\nrobots: {robots}\n")
+    a = wander(World(s, np.random.default_rng(seed)), ticks)
+    b = wander(World(s, np.random.default_rng(seed), sensing="reference"), ticks)
     assert a.state_hash() == b.state_hash() and a.collisions == b.collisions
 
 
@@ -247,13 +251,6 @@ def test_small_world_drive_matches_the_array_drive_bit_for_bit(monkeypatch):
         assert small.command.tobytes() == array.command.tobytes()
         small.step(), array.step()
     assert small.state_hash() == array.state_hash()
-
-
-def test_small_world_steps_like_the_reference_world():
-    s = parse_scenario("arena: {size: 16}\nrobots: 9\n")
-    a = wander(World(s, np.random.default_rng(4)), 200)
-    b = wander(World(s, np.random.default_rng(4), sensing="reference"), 200)
-    assert a.state_hash() == b.state_hash() and a.collisions == b.collisions
 
 
 def test_a_world_with_no_robots_drives_steps_and_senses():
