@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Iterable, Mapping, Sequence
 
 from .errors import NetlistError, SourceLoc
@@ -268,12 +269,14 @@ class Netlist:
         """INPUT nets in ``inputs`` order (the order evaluators take them)."""
         return tuple(spec.net for spec in self.inputs)
 
-    @property
+    @cached_property
     def rand_nets(self) -> tuple[int, ...]:
+        """RAND nets in net order (the rows of the tick's random bits); cached: the tick loop asks every tick."""
         return self.nets_of(Op.RAND)
 
-    @property
+    @cached_property
     def dff_nets(self) -> tuple[int, ...]:
+        """DFF nets in net order (cached, as ``rand_nets``)."""
         return self.nets_of(Op.DFF)
 
     @property
