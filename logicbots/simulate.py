@@ -31,7 +31,10 @@ def draw_seed() -> int:
 
 
 def load_population(
-    scenario: Scenario, netlist_path: str | os.PathLike | None, parts: Mapping[str, str] | None = None
+    scenario: Scenario,
+    netlist_path: str | os.PathLike | None,
+    parts: Mapping[str, str] | None = None,
+    switches: Mapping[str, int] | None = None,
 ) -> list[Netlist]:
     """One netlist per robot group: the group's own, or the command line's.
 
@@ -40,10 +43,18 @@ def load_population(
     A ``sensors:`` override naming no sensor of these netlists is refused.
     ``parts``: part name -> the file its ``part`` line reads instead (a
     sweep's arbiter of one quality, ``logicbots.sweep.arbiters``).
+    ``switches``: constant wire -> 0 or 1, set on the command line's netlist
+    (an experiment's variant, ``logicbots.lang.switches``); refused when no
+    group runs that netlist, as they would then set nothing.
     """
-    cache: dict[str, Netlist] = {}
+    if switches and all(g.netlist is not None for g in scenario.robots):
+        raise LogicbotsError(
+            f"{scenario.source}: switches {' '.join(f'{k}={v}' for k, v in switches.items())} are set on the "
+            "command line's netlist, but every robot group names its own 'netlist:'")
+    cache: dict[tuple, Netlist] = {}
     out = []
     for k, group in enumerate(scenario.robots):
+        setting: Mapping[str, int] = {}
         if group.netlist is not None:
             path = group.netlist
             if not os.path.isfile(path):
@@ -55,14 +66,16 @@ def load_population(
                 )
         elif netlist_path is not None:
             path = os.fspath(netlist_path)
+            setting = switches or {}
         else:
             raise LogicbotsError(
                 "a robot group has no netlist: give one on the command line "
                 "or as 'netlist:' in the scenario"
             )
-        if path not in cache:
-            cache[path] = load_netlist(path, parts=parts)
-        out.append(cache[path])
+        key = (path, tuple(setting.items()))
+        if key not in cache:
+            cache[key] = load_netlist(path, parts=parts, switches=setting)
+        out.append(cache[key])
     check_sensor_overrides(scenario, (s.name for nl in out for s in nl.sensors))
     return out
 

@@ -2,9 +2,12 @@
 
 Public API::
 
-    load_netlist(path, *, warn=None) -> Netlist     # read a file (size/encoding checked)
-    parse_netlist(text, filename="<string>", *, warn=None) -> Netlist
+    load_netlist(path, *, warn=None, switches=None) -> Netlist   # read a file (size/encoding checked)
+    parse_netlist(text, filename="<string>", *, warn=None, switches=None) -> Netlist
     lower_text(netlist) -> str                      # stable flat text; parses back
+
+``switches`` sets constant wires (``wire monitor_on = 1``) to 0 or 1 before
+elaboration (:mod:`logicbots.lang.switches`): an experiment's variants.
 
 Every mistake raises :class:`logicbots.errors.NetlistError` with a
 ``file:line:col`` location; ``warn`` receives :class:`Warning_` diagnostics
@@ -23,8 +26,9 @@ from ..reading import read_text
 from .elaborate import elaborate
 from .lower import lower_text
 from .parser import parse
+from .switches import Switches, set_switches
 
-__all__ = ["load_netlist", "parse_netlist", "lower_text", "MAX_NETLIST_BYTES"]
+__all__ = ["load_netlist", "parse_netlist", "lower_text", "MAX_NETLIST_BYTES", "Switches"]
 
 #: A netlist is a page or two of text; anything larger is refused unread.
 MAX_NETLIST_BYTES = 1024 * 1024
@@ -36,14 +40,18 @@ def parse_netlist(
     *,
     warn: Callable[[Warning_], None] | None = None,
     parts: Mapping[str, str] | None = None,
+    switches: Switches | None = None,
 ) -> Netlist:
     """Parse and elaborate ``.net`` source text into a checked Netlist.
 
     ``parts``: part name → file read instead of the one its ``part`` line names.
+    ``switches``: constant wire → 0 or 1, set in the parsed program before
+    elaboration; a name that is not a constant wire is refused.
     """
     if text.startswith("\ufeff"):
         text = text[1:]
-    return elaborate(parse(text, filename), warn=warn, parts=parts, load=load_netlist)
+    program = set_switches(parse(text, filename), switches or {})
+    return elaborate(program, warn=warn, parts=parts, load=load_netlist)
 
 
 def load_netlist(
@@ -51,6 +59,8 @@ def load_netlist(
     *,
     warn: Callable[[Warning_], None] | None = None,
     parts: Mapping[str, str] | None = None,
+    switches: Switches | None = None,
 ) -> Netlist:
-    """Read a ``.net`` file; unreadable, oversized or non-UTF-8 files raise NetlistError."""
-    return parse_netlist(read_text(path, MAX_NETLIST_BYTES, "netlist", NetlistError), os.fspath(path), warn=warn, parts=parts)
+    """Read a ``.net`` file (``switches`` as :func:`parse_netlist`); unreadable, oversized or non-UTF-8 files raise NetlistError."""
+    text = read_text(path, MAX_NETLIST_BYTES, "netlist", NetlistError)
+    return parse_netlist(text, os.fspath(path), warn=warn, parts=parts, switches=switches)
