@@ -23,7 +23,7 @@ interpreter robot by robot: the naive baseline of ``logicbots bench``) and
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Protocol, Sequence
+from typing import Callable, Collection, Mapping, Protocol, Sequence
 
 import numpy as np
 
@@ -40,36 +40,44 @@ class Thresholders:
 
     ``r < t`` is exactly ``-r > -t`` (negation is exact), so both comparisons
     are one: ``sign * r > sign * t``, with ``sign`` +1 for '>' and -1 for '<'.
+    Input pins named ``held`` have no sensor: their rows come from
+    :class:`Controller`'s held values; ``rows`` are the sensor-driven ones.
     """
 
-    sensor: np.ndarray  # (n_inputs,) row of each input's sensor in netlist.sensors
-    sign: np.ndarray  # (n_inputs, 1)
-    signed_threshold: np.ndarray  # (n_inputs, 1) sign * threshold
+    sensor: np.ndarray  # (n_sensed,) row of each sensed input's sensor in netlist.sensors
+    sign: np.ndarray  # (n_sensed, 1)
+    signed_threshold: np.ndarray  # (n_sensed, 1) sign * threshold
+    #: rows of netlist.inputs the sensors drive (None: every row)
+    rows: np.ndarray | None = None
 
     @classmethod
-    def of(cls, netlist: Netlist) -> "Thresholders":
+    def of(cls, netlist: Netlist, held: Collection[str] = ()) -> "Thresholders":
         """The netlist's InputSpecs, each pointed at its sensor's row in ``netlist.sensors``.
 
         An input pin (``input NAME``) has no sensor, so nothing in a world can
-        drive it: such a netlist is refused here, before any tick.
+        drive it: such a netlist is refused here, before any tick, unless the
+        pin is ``held`` (a value per robot for the whole run, e.g. a ROM's).
         """
-        pins = [i.name for i in netlist.inputs if i.is_pin]
+        pins = [i.name for i in netlist.inputs if i.is_pin and i.name not in held]
         if pins:
-            first = next(i for i in netlist.inputs if i.is_pin)
+            first = next(i for i in netlist.inputs if i.is_pin and i.name not in held)
             raise NetlistError(
                 f"robot '{netlist.name}' has {len(pins)} input pin(s) no sensor drives "
                 f"({', '.join(pins)}): it is a part (e.g. an arbiter), not a controller the "
                 "world can run; use it inside a controller that drives those inputs",
                 first.loc,
             )
+        sensed = [k for k, i in enumerate(netlist.inputs) if not i.is_pin]
+        specs = [netlist.inputs[k] for k in sensed]
         row = {s.name: k for k, s in enumerate(netlist.sensors)}
-        sensor = np.array([row[i.sensor] for i in netlist.inputs], dtype=np.intp)
-        sign = np.array([[1.0 if i.compare == ">" else -1.0] for i in netlist.inputs]).reshape(-1, 1)
-        threshold = np.array([[i.threshold] for i in netlist.inputs], dtype=np.float64).reshape(-1, 1)
-        return cls(sensor, sign, sign * threshold)
+        sensor = np.array([row[i.sensor] for i in specs], dtype=np.intp)
+        sign = np.array([[1.0 if i.compare == ">" else -1.0] for i in specs]).reshape(-1, 1)
+        threshold = np.array([[i.threshold] for i in specs], dtype=np.float64).reshape(-1, 1)
+        rows = None if len(sensed) == len(netlist.inputs) else np.array(sensed, dtype=np.intp)
+        return cls(sensor, sign, sign * threshold, rows)
 
     def __call__(self, readings: np.ndarray) -> np.ndarray:
-        """Input bits ``(n_inputs, n)`` from readings ``(n_sensors, n)``."""
+        """Bits ``(n_sensed, n)`` of the sensed inputs (every input, when none is held) from readings ``(n_sensors, n)``."""
         return readings[self.sensor] * self.sign > self.signed_threshold
 
 
@@ -140,6 +148,8 @@ class Controller:
     The probes are every behaviour's ``active`` net, then ``probes``, then
     ``arbiter_nets`` (each suppressor's and inhibitor's ``active`` net and
     each inhibiting signal: what ``simulate.driving_behavior`` follows).
+    ``held``: input pin name -> its bit for each of ``robots``, held for the
+    whole run (an arbiter ROM's table, :mod:`logicbots.aln.rom`).
     """
 
     def __init__(
@@ -148,10 +158,18 @@ class Controller:
         robots: np.ndarray,
         evaluator: str | LogicFactory = "compiled",
         probes: Sequence[int] = (),
+        held: Mapping[str, np.ndarray] | None = None,
     ) -> None:
         self.netlist = netlist
         self.robots = robots
-        self.thresholders = Thresholders.of(netlist)
+        held = held or {}
+        self.thresholders = Thresholders.of(netlist, held)
+        self._bits: np.ndarray | None = None  # every input row, the held ones filled once
+        if held:
+            self._bits = np.zeros((len(netlist.inputs), len(robots)), dtype=bool)
+            for k, spec in enumerate(netlist.inputs):
+                if spec.name in held:
+                    self._bits[k] = np.asarray(held[spec.name], dtype=bool).reshape(len(robots))
         self.left = motor_bits(netlist, "left")
         self.right = motor_bits(netlist, "right")
         # Row w of this matrix weighs wheel w's (msb, lsb) outputs by (2, 1); a missing motor's row is 0.
@@ -170,6 +188,15 @@ class Controller:
                 raise ValueError(f"evaluator must be one of {', '.join(EVALUATORS)}, got {evaluator!r}")
             evaluator = EVALUATORS[evaluator]
         self.logic: Logic = evaluator(netlist, len(robots), self.probe_nets)
+
+    def input_bits(self, readings: np.ndarray) -> np.ndarray:
+        """This tick's input bits ``(n_inputs, n)``: the thresholders' over the held pins' values."""
+        sensed = self.thresholders(readings)
+        if self._bits is None:
+            return sensed
+        bits = self._bits.copy()
+        bits[self.thresholders.rows] = sensed
+        return bits
 
     def step(self, bits: np.ndarray, rand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Outputs ``(n_outputs, n)`` and probes ``(n_probes, n)`` for this tick."""
@@ -274,6 +301,7 @@ class Simulation:
         evaluator: str | LogicFactory = "compiled",
         probes: Sequence[Sequence[int]] | None = None,
         world: TickWorld | None = None,
+        held: Sequence[Mapping[str, np.ndarray] | None] | None = None,
     ) -> None:
         """``evaluator``: a name in :data:`EVALUATORS` or a :data:`LogicFactory`, for every group.
 
@@ -281,6 +309,7 @@ class Simulation:
         instead of ``World(scenario, rng, sensing=sensing)``; then
         ``netlists[k]`` runs the robots whose ``robot_groups`` is ``k``, and
         ``scenario`` gives only the wheel speeds per motor code.
+        ``held``: per netlist, its held input pins' values over its robots (:class:`Controller`).
         """
         if world is None and len(netlists) != len(scenario.robots):
             raise ValueError("one netlist per scenario robot group")
@@ -294,6 +323,7 @@ class Simulation:
                 np.flatnonzero(groups == k),
                 evaluator,
                 probes[k] if probes else (),
+                held[k] if held else None,
             )
             for k, nl in enumerate(netlists)
         ]
@@ -308,7 +338,7 @@ class Simulation:
         for c in self.controllers:
             if len(c.robots):
                 r = self.world.sense(c.netlist.sensors, c.robots)
-                b = c.thresholders(r)
+                b = c.input_bits(r)
                 rand = random_bits(c.netlist, self.world, c.robots)
                 out, pr = c.step(b, rand)
                 self._left[c.robots], self._right[c.robots] = c.motor_codes(out)

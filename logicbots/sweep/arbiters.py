@@ -28,8 +28,14 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Iterator
 
+import numpy as np
 
+from ..aln.data import TrainingSet, check_teacher, from_teacher
+from ..aln.netfile import arbiter_text as netfile_text
+from ..aln.rom import RomShape, rom_values
+from ..aln.train import TrainedArbiter, TrainingError, outputs, train_to_quality
 from ..errors import LogicbotsError
+from ..ir import Netlist
 from ..lang import load_netlist
 
 #: How a spec's ``aln.arbiters`` makes arbiters (see the module docstring).
@@ -71,26 +77,51 @@ class AlnAxis:
 
 
 @lru_cache(maxsize=64)
-def arbiter_text(a: Arbiter) -> str:
-    """The arbiter as ``.net`` text (``train-aln``'s file for the same seed and quality).
+def _teacher(path: str) -> tuple[Netlist, TrainingSet]:
+    """The teacher netlist and its whole truth table as training data (read once per process)."""
+    teacher = load_netlist(path)
+    check_teacher(teacher)
+    return teacher, from_teacher(teacher)
+
+
+@lru_cache(maxsize=64)
+def trained(a: Arbiter) -> TrainedArbiter:
+    """The arbiter trained and degraded to its quality (``train-aln``'s procedure for the same seed and quality).
 
     Cached: with ``per-quality`` a worker reuses one arbiter for every trial of a quality.
     """
-    from ..aln.data import check_teacher, from_teacher
-    from ..aln.netfile import arbiter_text as netfile_text
-    from ..aln.train import TrainingError, train_to_quality
-
-    teacher = load_netlist(a.teacher)
-    check_teacher(teacher)
-    data = from_teacher(teacher)
+    _, data = _teacher(a.teacher)
     try:
-        trained = train_to_quality(data, data, a.quality, seed=a.seed, leaves=a.leaves, forest=a.forest,
-                                   cmax=a.cmax)
+        return train_to_quality(data, data, a.quality, seed=a.seed, leaves=a.leaves, forest=a.forest, cmax=a.cmax)
     except TrainingError as err:
         raise LogicbotsError(f"aln_quality {a.quality}, arbiter seed {a.seed}: {err}") from None
+
+
+def arbiter_text(a: Arbiter) -> str:
+    """The arbiter as ``.net`` text (``train-aln``'s file for the same seed and quality)."""
+    teacher, _ = _teacher(a.teacher)
     comment = (f"ALN arbiter: logicbots train-aln {os.path.basename(a.teacher)} --seed {a.seed} --leaves {a.leaves} "
                f"--forest {a.forest} --cmax {a.cmax} --quality {a.quality}")
-    return netfile_text(trained, teacher, [comment])
+    return netfile_text(trained(a), teacher, [comment])
+
+
+def rom_shape(a: Arbiter) -> RomShape:
+    """The ROM that holds an arbiter of ``a``'s teacher and part (:mod:`logicbots.aln.rom`)."""
+    return RomShape.of(a.part, _teacher(a.teacher)[0])
+
+
+def rom_words(a: Arbiter) -> np.ndarray:
+    """The arbiter's truth table as the ROM pins' bits (:func:`logicbots.aln.rom.rom_values`).
+
+    Read from the trained trees' masks over every row, the function its
+    ``.net`` text compiles to (tested: the text's truth table is the same).
+    """
+    teacher, data = _teacher(a.teacher)
+    shape = rom_shape(a)
+    arbiter = trained(a)
+    if tuple(bit.name for bit in arbiter.bits) != shape.outputs:
+        raise ValueError(f"arbiter bits {[bit.name for bit in arbiter.bits]} are not the teacher's outputs {shape.outputs}")
+    return rom_values(shape, outputs(arbiter, data.n_inputs, list(range(shape.addresses))))
 
 
 @contextmanager
@@ -106,4 +137,5 @@ def arbiter_parts(a: Arbiter | None) -> Iterator[dict[str, str] | None]:
         yield {a.part: path}
 
 
-__all__ = ["PER_QUALITY", "PER_TRIAL", "AlnAxis", "Arbiter", "arbiter_parts", "arbiter_text"]
+__all__ = ["PER_QUALITY", "PER_TRIAL", "AlnAxis", "Arbiter", "arbiter_parts", "arbiter_text", "rom_shape", "rom_words",
+           "trained"]
