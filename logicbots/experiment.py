@@ -13,14 +13,14 @@ Experiments:
 * box push — finish fraction and mean steps to finish for each
   netlist and population size (the paper's Table 2/3 grid, our controllers).
 * stagnation — robots evenly around the box, the stagnation monitor
-  disabled vs enabled (a netlist ``wire monitor_on = 1`` switch set to 0 in a
-  variant copy made by :func:`netlist_variant`).
+  disabled vs enabled (the netlist's switch ``wire monitor_on = 1`` set to 0
+  when it is read, :mod:`logicbots.lang.switches`).
 * cycles — the same switch mechanism for the cyclic-behaviour detector
   (``wire cycle_on = 1``) in the ordinary box-push world.
 
 Both variant experiments are :class:`Variants` (:data:`STAGNATION_VARIANTS`,
-:data:`CYCLE_VARIANTS`), run as grids of variant copies (:func:`variant_grids`);
-``box-push --chip`` is :func:`chip_grid`.
+:data:`CYCLE_VARIANTS`), run as a grid of the one netlist with each setting's
+switches (:func:`variant_grid`); ``box-push --chip`` is :func:`chip_grid`.
 Reports are markdown tables and a matplotlib plot, written by
 :func:`write_box_push_report` / :func:`write_variant_report`; the paths they
 record are relative to the working directory (:func:`portable_path`), and each
@@ -31,22 +31,19 @@ from __future__ import annotations
 
 import json
 import os
-import re
-import tempfile
-from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Callable, Iterable, Iterator, Sequence
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .errors import LogicbotsError, NetlistError, cannot_write
+from .errors import LogicbotsError, cannot_write
 from .files import FileSet
-from .lang import MAX_NETLIST_BYTES
-from .reading import read_text
+from .lang import load_netlist
 from .provenance import describe, provenance
 from .sweep.executors import Pool, Serial
 from .sweep.grid import Grid, portable_path, trial_seed
+from .sweep.paper import paper_tables
 from .sweep.runner import collect
 from .sweep.trial import CYCLE_DISPLACEMENT, CYCLE_PATH, CYCLE_WINDOW, EVENT_NETS, FIG6_STEPS, run_trial
 
@@ -55,14 +52,23 @@ FIG6_UNITS = 130.0
 #: Unit assumption for Fig 6: the figure's run ends with the box pushed off the
 #: edge from the centre, so 130 units is half the arena; our half arena is 20 d.
 UNITS_PER_DIAMETER = 6.5
-#: Kube & Zhang (1993) Table 2, ALN quality 32/32 (an ALN arbiter that
-#: classifies all 32 input patterns right; what its teacher was is on pages
-#: missing from our copy): average steps to finish by population; Table 3: 0
-#: failures of 15 in every cell of that row.  The nearest published numbers to
-#: ours, not our controllers (docs/paper/, docs/paper_vs_ours.md).
-PAPER_TABLE2_32 = {5: 399, 7: 372, 9: 343, 11: 296, 13: 306, 15: 308, 17: 365, 19: 342}
+#: The Kube & Zhang (1993) Table 2 row a box-push report shows beside ours:
+#: ALN quality 32/32 (an ALN arbiter that classifies all 32 input patterns
+#: right; what its teacher was is on pages missing from our copy), 0 failures
+#: of 15 in every cell in Table 3.  The nearest published numbers to ours, not
+#: our controllers (docs/paper/, docs/paper_vs_ours.md).
+PAPER_QUALITY = 32
 #: The files a box-push report replaces in its folder (the CLI checks them before the sweep).
 BOX_PUSH_FILES = ("box_push.md", "box_push.png", "box_push.json")
+
+
+def paper_row() -> dict[int, float]:
+    """Table 2's mean steps to finish by population at :data:`PAPER_QUALITY` (:mod:`logicbots.sweep.paper`'s copy).
+
+    Every cell of that row finished (no N/A), so every population has a number.
+    """
+    tables = paper_tables()
+    return {n: tables.mean_steps[(PAPER_QUALITY, n)] for n in tables.robots}
 
 
 def variant_files(stem: str) -> tuple[str, str]:
@@ -123,24 +129,21 @@ CYCLE_VARIANTS = Variants(
 )
 
 
-@contextmanager
-def variant_grids(
+def variant_grid(
     variants: Variants, netlist: str, robots: int, trials: int, steps: int, seed: int, scenario: str | None
-) -> Iterator[tuple[Grid, Grid]]:
-    """The grid of ``netlist``'s variant copies (alive for the block) and the grid as its report records it.
+) -> Grid:
+    """``netlist`` once per setting of ``variants``, its switches set, every setting seeded alike.
 
-    Every variant is seeded from the source netlist's name, so they run the
-    same worlds.  The copies are gone with their temporary folder, so the
-    recorded grid names the source and each variant's switches instead.
+    Every variant is seeded from the netlist's name, so they run the same
+    worlds.  Each setting is checked here, before any trial: a switch the
+    netlist does not declare as a constant wire is refused, naming it.
     """
-    with tempfile.TemporaryDirectory(prefix="logicbots-variants-") as tmp:
-        paths = tuple(netlist_variant(netlist, sw, tmp) for _, sw in variants.settings)
-        grid = Grid(paths, (robots,), trials, steps, seed, scenario,
-                    labels=tuple(name for name, _ in variants.settings), seed_key=Path(netlist).name)
-        source = portable_path(netlist)
-        shown = replace(grid, netlists=tuple(
-            f"{source} [{' '.join(f'{k}={v}' for k, v in sw.items())}]" for _, sw in variants.settings))
-        yield grid, shown
+    for _, switches in variants.settings:
+        load_netlist(netlist, switches=switches)
+    n = len(variants.settings)
+    return Grid((netlist,) * n, (robots,), trials, steps, seed, scenario,
+                labels=tuple(name for name, _ in variants.settings), seed_key=Path(netlist).name,
+                switches=tuple(tuple(sw.items()) for _, sw in variants.settings))
 
 
 def chip_grid(grid: Grid, chips: Sequence[str]) -> Grid:
@@ -197,29 +200,6 @@ def summarise(results: Iterable[dict]) -> list[Cell]:
     return cells
 
 
-# ---------------------------------------------------------------- variants
-
-
-def netlist_variant(path: str | os.PathLike, switches: dict[str, int], out_dir: str | os.PathLike) -> str:
-    """A copy of a netlist with ``wire NAME = 0|1`` switch lines set; returns its path.
-
-    Refuses (LogicbotsError) when a switch is not declared as such a line, so
-    an experiment never silently measures the unmodified netlist.
-    """
-    text = read_text(path, MAX_NETLIST_BYTES, "netlist", NetlistError)  # the netlist reader's cap and messages
-    suffix = []
-    for name, value in switches.items():
-        pattern = re.compile(rf"^(wire\s+{re.escape(name)}\s*=\s*)[01]\b", re.M)
-        if not pattern.search(text):
-            raise LogicbotsError(f"{path}: no switch line 'wire {name} = 0|1' to set")
-        text = pattern.sub(rf"\g<1>{int(value)}", text, count=1)
-        suffix.append(f"{name}{int(value)}")
-    out = Path(out_dir) / f"{Path(path).stem}.{'.'.join(suffix)}.net"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text, encoding="utf-8")
-    return str(out)
-
-
 # ---------------------------------------------------------------- reports
 
 
@@ -256,6 +236,7 @@ def box_push_table(cells: Sequence[Cell], steps: int) -> str:
     labels = list(dict.fromkeys(c.label for c in cells))
     robots = sorted({c.robots for c in cells})
     by = {(c.label, c.robots): c for c in cells}
+    paper = paper_row()
     head = "| robots | " + " | ".join(f"{lab}: finished | {lab}: mean steps" for lab in labels) + " | paper Table 2, ALN 32/32 (not our controller): mean steps |"
     rule = "|---:|" + "---:|---:|" * len(labels) + "---:|"
     rows = [head, rule]
@@ -268,7 +249,7 @@ def box_push_table(cells: Sequence[Cell], steps: int) -> str:
                 continue
             parts.append(f"{c.finished}/{c.trials} ({c.rate:.0%})")
             parts.append("—" if c.mean_steps is None else f"{c.mean_steps:.0f}")
-        parts.append(str(PAPER_TABLE2_32.get(n, "")))
+        parts.append(f"{paper[n]:.0f}" if n in paper else "")
         rows.append(f"| {n} | " + " | ".join(parts) + " |")
     return "\n".join(rows) + f"\n\nA run finishes when the box's centre leaves the arena within {steps} steps; mean steps count finished runs only (as we read the paper's Table 2: its cells average the trials that completed).\n"
 
@@ -288,9 +269,10 @@ def plot_box_push(cells: Sequence[Cell], path: str | os.PathLike, steps: int) ->
         pts = [(c.robots, c.mean_steps) for c in cs if c.mean_steps is not None]
         if pts:
             b.plot(*zip(*pts), "o-", label=lab)
-    ns = sorted({c.robots for c in cells} & set(PAPER_TABLE2_32))
+    paper = paper_row()
+    ns = sorted({c.robots for c in cells} & set(paper))
     if ns:
-        b.plot(ns, [PAPER_TABLE2_32[n] for n in ns], "k--", label="paper Table 2, ALN 32/32 (not our controller)")
+        b.plot(ns, [paper[n] for n in ns], "k--", label="paper Table 2, ALN 32/32 (not our controller)")
         b.legend()
     a.set_xlabel("robots")
     a.set_ylabel(f"fraction finished within {steps} steps")
@@ -391,14 +373,14 @@ __all__ = [
     "EVENT_NETS",
     "Grid",
     "FIG6_STEPS",
-    "PAPER_TABLE2_32",
+    "PAPER_QUALITY",
     "STAGNATION_VARIANTS",
     "UNITS_PER_DIAMETER",
     "Variants",
     "box_push_table",
     "chip_grid",
     "fig6_comparison",
-    "netlist_variant",
+    "paper_row",
     "plot_box_push",
     "portable_path",
     "run_grid",
@@ -407,7 +389,7 @@ __all__ = [
     "summarise",
     "trial_seed",
     "variant_files",
-    "variant_grids",
+    "variant_grid",
     "write_box_push_report",
     "write_variant_report",
 ]

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from logicbots.cli import main
-from logicbots.experiment import netlist_variant, run_trial
+from logicbots.experiment import run_trial
 from logicbots.ir import MOTOR_COMMANDS, Netlist
 from logicbots.lang import load_netlist
 from logicbots.sim import Interpreter, evaluate
@@ -216,8 +216,8 @@ def test_cycle_detector_is_cleared_by_turning_back(sub):
         assert it.values[sub.net("cycling")] == 0
 
 
-def test_switch_variants_disable_the_monitor(sub, tmp_path):
-    off = load_netlist(netlist_variant(SUB, {"monitor_on": 0, "cycle_on": 0}, tmp_path))
+def test_switch_variants_disable_the_monitor(sub):
+    off = load_netlist(SUB, switches={"monitor_on": 0, "cycle_on": 0})
     it = Interpreter(off)
     lit = dict(CLEAR, lit_l=1, lit_r=1, near_l=1, near_r=1)
     for _ in range(200):
@@ -261,9 +261,9 @@ def test_one_robot_alone_never_moves_the_box(netlist):
     assert r["box_displacement"] < 0.05
 
 
-def test_subsumption_breaks_the_stagnation_the_monitor_off_variant_does_not(tmp_path):
+def test_subsumption_breaks_the_stagnation_the_monitor_off_variant_does_not():
     on = run_trial(SUB, STAGNATION, None, 2, 1000)
-    off = run_trial(netlist_variant(SUB, {"monitor_on": 0, "cycle_on": 0}, tmp_path), STAGNATION, None, 2, 1000)
+    off = run_trial(SUB, STAGNATION, None, 2, 1000, switches={"monitor_on": 0, "cycle_on": 0})
     assert on["finished"] and on["events"]["stall.done"] > 0
     assert not off["finished"] and off["box_displacement"] < 1.0
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from logicbots.experiment import PAPER_TABLE2_32
+from logicbots.experiment import Cell, box_push_table, paper_row
 from logicbots.lang import load_netlist
 from logicbots.world import default_scenario
 
@@ -144,7 +144,10 @@ def test_printed_averages_behave_as_docs_paper_readme_says():
 
 def test_the_32_row_beside_our_results_is_table2s():
     _, t2, _ = read_table("table2_avg_steps.csv")
-    assert PAPER_TABLE2_32 == t2[32]
+    assert paper_row() == t2[32] == {5: 399, 7: 372, 9: 343, 11: 296, 13: 306, 15: 308, 17: 365, 19: 342}
+    cells = [Cell("x.net", n, 1, 0, None, 0.0) for n in (5, 19, 21)]
+    rows = box_push_table(cells, 1000).splitlines()
+    assert [row.rsplit("|", 2)[1].strip() for row in rows[2:5]] == ["399", "342", ""]  # the paper has no 21
 
 
 # ---------------------------------------------------------------- docs/paper_vs_ours.md

@@ -13,7 +13,6 @@ from logicbots.experiment import (
     Grid,
     box_push_table,
     fig6_comparison,
-    netlist_variant,
     run_grid,
     run_trial,
     summarise,
@@ -83,14 +82,6 @@ def test_report_writes_table_plot_and_json(tmp_path):
     assert (tmp_path / "box_push.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     data = json.loads((tmp_path / "box_push.json").read_text())
     assert len(data["trials"]) == 2
-
-
-def test_netlist_variant_sets_switches_and_refuses_unknown_ones(tmp_path):
-    path = netlist_variant(SUB, {"monitor_on": 0}, tmp_path)
-    text = Path(path).read_text()
-    assert "wire monitor_on = 0" in text and "wire cycle_on = 1" in text
-    with pytest.raises(LogicbotsError, match="no switch line 'wire bogus = 0|1'"):
-        netlist_variant(SUB, {"bogus": 0}, tmp_path)
 
 
 def test_cli_box_push_small(tmp_path, capsys):

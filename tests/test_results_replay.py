@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from logicbots.experiment import netlist_variant, run_trial
+from logicbots.experiment import run_trial
 from logicbots.provenance import FIELDS, differences
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -56,25 +56,26 @@ def _trial(record: dict, label: str, robots: int, seed: int) -> dict:
     return found[0]
 
 
-def _netlist(grid: dict, trial: dict, tmp: Path) -> str:
-    """The netlist the trial ran: the grid's file, or its variant rebuilt from ``path [switch=value ...]``."""
+def _netlist(grid: dict, trial: dict) -> tuple[str, dict[str, int]]:
+    """The netlist the trial ran and its switches: the grid's file, or a variant's ``path [switch=value ...]``."""
     if "label" in trial:
         source = grid["netlists"][grid["labels"].index(trial["label"])]
         path, switches = re.fullmatch(r"(.+) \[(.*)\]", source).groups()
         values = dict(item.split("=") for item in switches.split())
-        return netlist_variant(ROOT / path, {k: int(v) for k, v in values.items()}, tmp)
+        return str(ROOT / path), {k: int(v) for k, v in values.items()}
     (path,) = [p for p in grid["netlists"] if Path(p).name == trial["netlist"]]
-    return str(ROOT / path)
+    return str(ROOT / path), {}
 
 
 @pytest.mark.parametrize(("name", "label", "robots", "seed"), SAMPLE,
                          ids=[f"{n.removesuffix('.json')}-{lab}-{r}-{s}" for n, lab, r, s in SAMPLE])
-def test_committed_trial_replays_exactly(name, label, robots, seed, tmp_path):
+def test_committed_trial_replays_exactly(name, label, robots, seed):
     record = _results(name)
     trial = _trial(record, label, robots, seed)
     grid = record["summary"]["grid"]
     scenario = str(ROOT / grid["scenario"]) if grid["scenario"] else None
-    got = run_trial(_netlist(grid, trial, tmp_path), scenario, robots, seed, trial["steps_limit"])
+    netlist, switches = _netlist(grid, trial)
+    got = run_trial(netlist, scenario, robots, seed, trial["steps_limit"], switches=switches)
     if "label" in trial:
         got["label"] = trial["label"]
     if got != trial:

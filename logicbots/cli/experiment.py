@@ -25,7 +25,7 @@ from ..experiment import (
     chip_grid,
     run_grid,
     variant_files,
-    variant_grids,
+    variant_grid,
     write_box_push_report,
     write_variant_report,
 )
@@ -226,9 +226,9 @@ def run_box_push(args: argparse.Namespace) -> int:
 def _run_variants(args: argparse.Namespace, variants: Variants, robots: int) -> int:
     """Run every switch setting of ``args.netlist`` on the same seeds and write ``STEM.md``/``.json``."""
     _check(args, variant_files(variants.stem))
-    with variant_grids(variants, args.netlist, robots, args.seeds, args.steps, args.seed, args.scenario) as (grid, shown):
-        results = _sweep(grid, args, variants.stem)
-    summary = write_variant_report(results, args.output, shown, variants.stem, variants.title, variants.intro)
+    grid = variant_grid(variants, args.netlist, robots, args.seeds, args.steps, args.seed, args.scenario)
+    results = _sweep(grid, args, variants.stem)
+    summary = write_variant_report(results, args.output, grid, variants.stem, variants.title, variants.intro)
     _show(summary, args, variants.stem)
     return 0
 

@@ -105,18 +105,23 @@ class Grid:
     axes: tuple[tuple[str, tuple[Override, ...]], ...] = ()
     #: the ``aln_quality`` axis: each trial's controller takes an arbiter of that quality
     aln: AlnAxis | None = None
+    #: per netlist, the switches set on it, (constant wire, 0 or 1) pairs (an experiment's variants; empty: as written)
+    switches: tuple[tuple[tuple[str, int], ...], ...] | None = None
 
     def record(self) -> dict:
         """The grid as a report records it, its paths made portable (:func:`portable_path`).
 
         The scenario and ALN axes appear only when the grid has them, so an
-        experiment's record is what it was before they existed.
+        experiment's record is what it was before they existed; a netlist's
+        switches follow its path, ``netlists/subsumption.net [monitor_on=0 cycle_on=0]``.
         """
         chips = {"chips": [[portable_path(c) for c in cs] for cs in self.chips]} if self.chips else {}
         axes = {"axes": {key: [o.value for o in values] for key, values in self.axes}} if self.axes else {}
         aln = {"aln": self.aln.__dict__ | {"teacher": portable_path(self.aln.teacher)}} if self.aln else {}
-        return {k: v for k, v in self.__dict__.items() if k not in ("chips", "axes", "aln")} | chips | axes | aln | {
-            "netlists": [portable_path(nl) for nl in self.netlists],
+        switches = self.switches or ((),) * len(self.netlists)
+        return {k: v for k, v in self.__dict__.items() if k not in ("chips", "axes", "aln", "switches")} | chips | axes | aln | {
+            "netlists": [portable_path(nl) + (f" [{' '.join(f'{k}={v}' for k, v in sw)}]" if sw else "")
+                         for nl, sw in zip(self.netlists, switches)],
             "scenario": portable_path(self.scenario),
         }
 
@@ -131,6 +136,7 @@ class Grid:
         for k, nl in enumerate(self.netlists):
             label = self.label(k)
             chips = {"chips": self.chips[k]} if self.chips and self.chips[k] else {}
+            switches = {"switches": dict(self.switches[k])} if self.switches and self.switches[k] else {}
             for q in qualities:
                 for n in self.robots if self.robots is not None else (None,):
                     for combo in itertools.product(*(values for _, values in self.axes)):
@@ -141,7 +147,7 @@ class Grid:
                         for t in range(self.trials):
                             seed = trial_seed(self.base_seed, self.seed_key or label, robots, t)
                             kwargs = dict(netlist_path=nl, scenario_path=self.scenario, robots=n, seed=seed,
-                                          steps=self.steps) | chips | ({"overrides": overrides} if overrides else {})
+                                          steps=self.steps) | chips | switches | ({"overrides": overrides} if overrides else {})
                             if self.aln and q is not None:
                                 kwargs["aln"] = self.aln.arbiter(q, seed, self.base_seed)
                             out.append(Job(len(out), cell, t, seed, kwargs))
