@@ -17,6 +17,7 @@ from logicbots.world.backends import NumpySensing, ScalarSensing
 from logicbots.world.batch import BatchWorld
 from logicbots.world.scalar import SCALAR_BELOW
 from logicbots.world.world import World
+from logicbots.sweep.arbiters import Arbiter
 
 AGF = str(resolve_netlist("avoid_goal_find"))
 SUB = str(resolve_netlist("subsumption"))
@@ -118,3 +119,36 @@ def test_mixed_populations_from_a_scenario_file(tmp_path):
             for n, s in ((None, 31), (7, 32), (4, 33))]
     for position, result in run_trials_batched(jobs):
         assert result == run_trial(**jobs[position]), position
+
+
+ALN = str(resolve_netlist("aln_box_pushing"))
+TEACHER = str(resolve_netlist("arbiters/priority"))
+
+
+def test_trials_with_their_own_aln_arbiters_equal_their_lone_runs():
+    # Every trial its own arbiter (qualities 32 down to 22, each from its own seed): one ROM controller
+    # runs them all as lanes, and every result equals the trial run alone with its real ALN netlist.
+    jobs = [dict(job(ALN, n, seed, 450), aln=Arbiter(TEACHER, "arb", q, seed))
+            for n, seed, q in [(5, 1, 32), (7, 2, 31), (6, 3, 27), (9, 4, 22), (5, 5, 25), (15, 6, 29), (13, 8, 32)]]
+    jobs.append(job(ALN, 6, 7, 450))  # the shipped 32/32 arbiter as its part line reads it, in the same batch
+    got = dict(run_trials_batched(jobs))
+    assert sorted(got) == list(range(len(jobs)))
+    for position, result in got.items():
+        assert result == run_trial(**jobs[position]), position
+    assert {r.get("aln_quality") for r in got.values()} == {32, 31, 27, 22, 25, 29, None}
+    assert any(r["finished"] for r in got.values()) and not all(r["finished"] for r in got.values())
+
+
+@pytest.mark.parametrize("quality,seed", [(32, 0), (30, 8), (26, 3), (22, 19)])
+def test_an_arbiters_rom_holds_the_truth_table_of_its_net_file(quality, seed, tmp_path):
+    from logicbots.sim.truthtable import truth_table
+    from logicbots.sweep.arbiters import arbiter_text, rom_shape, rom_words
+
+    a = Arbiter(TEACHER, "arb", quality, seed)
+    path = tmp_path / "arb.net"
+    path.write_text(arbiter_text(a))
+    table = truth_table(load_netlist(path))
+    shape = rom_shape(a)
+    assert tuple(table.result_names) == shape.outputs and tuple(table.source_names) == shape.inputs
+    words = rom_words(a).reshape(len(shape.outputs), shape.addresses)
+    assert np.array_equal(words, table.columns().astype(bool))
