@@ -111,8 +111,8 @@ def test_a_worker_killed_from_outside_is_one_error_line_and_the_rows_are_kept(tm
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC)
     out = tmp_path / "r.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2",
+                             "--batch", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
     while committed_rows(out) < 1 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
@@ -125,3 +125,29 @@ def test_a_worker_killed_from_outside_is_one_error_line_and_the_rows_are_kept(tm
     assert "Traceback" not in err
     assert "error: a worker process died (killed from outside, or out of memory)" in err
     assert f"{out} keeps {committed_rows(out)} of {TOTAL} trials; run the same command with --resume" in err
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads /proc for the worker processes")
+def test_a_batched_worker_killed_mid_batch_is_one_error_line_and_the_rows_are_kept(tmp_path, capsys):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(SPEC.replace("steps: 200", "steps: 3000"))  # long batches: the kill comes mid-batch
+    out = tmp_path / "r.sqlite"
+    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while len(_children(proc.pid)) < 2 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    time.sleep(1.0)  # the workers' batches under way
+    workers = _children(proc.pid)
+    assert proc.poll() is None and workers, "the sweep ended before a worker could be killed"
+    os.kill(workers[0], signal.SIGKILL)
+    _, stderr = proc.communicate(timeout=120)
+    err = stderr.decode()
+    assert proc.returncode == 1, err
+    assert "Traceback" not in err
+    assert "error: a worker process died (killed from outside, or out of memory)" in err
+    kept = committed_rows(out)
+    assert f"{out} keeps {kept} of {TOTAL} trials; run the same command with --resume" in err
+    assert kept < TOTAL
+    assert main(["sweep", str(spec), "-o", str(out), "--resume", "--workers", "2"]) == 0
+    assert f"{TOTAL} trials ({TOTAL - kept} run now" in capsys.readouterr().err

@@ -13,7 +13,7 @@ import pytest
 from logicbots.cli import main
 from logicbots.errors import LogicbotsError
 from logicbots.experiment import run_trial as experiment_trial
-from logicbots.sweep.executors import Pool, Serial
+from logicbots.sweep.executors import Batched, Pool, Serial
 from logicbots.sweep.grid import trial_seed
 from logicbots.sweep.spec import normalised, parse_spec
 from logicbots.sweep.store import open_store, read_rows, without
@@ -125,16 +125,17 @@ def test_resume_runs_only_the_missing_trials(spec_file, tmp_path, capsys):
     assert without(read_rows(part), "id", "wall_time") == without(read_rows(whole), "id", "wall_time")
 
 
-def test_the_pool_gives_the_rows_one_process_gives(spec_file, tmp_path):
+def test_the_pool_and_batches_give_the_rows_one_process_gives(spec_file, tmp_path):
     spec = parse_spec(SPEC, str(spec_file))
     got = {}
-    for name, executor in (("serial", Serial()), ("pool", Pool(2))):
+    for name, executor in (("serial", Serial()), ("pool", Pool(2)), ("batched", Batched(1, batch=3)),
+                           ("batched-pool", Batched(2))):
         with open_store(tmp_path / f"{name}.sqlite", normalised(spec), spec.axes, resume=False) as store:
             from logicbots.sweep.runner import record
 
             record(spec.grid.jobs(), store, executor)
         got[name] = without(read_rows(tmp_path / f"{name}.sqlite"), "id", "wall_time")
-    assert got["serial"] == got["pool"] and len(got["pool"]) == 8
+    assert got["serial"] == got["pool"] == got["batched"] == got["batched-pool"] and len(got["pool"]) == 8
 
 
 def test_bad_options_are_refused_before_any_trial(spec_file, tmp_path, capsys):

@@ -15,7 +15,8 @@ from typing import Iterator
 
 from ..errors import LogicbotsError
 from ..resources import resolve_spec, shipped_specs
-from ..sweep.executors import Dask, Executor, Pool, Serial
+from ..batched import BATCH
+from ..sweep.executors import Batched, Dask, Executor, Pool, Serial
 from ..sweep.runner import missing, preflight, record
 from ..sweep.spec import files, load_spec, normalised
 from ..sweep.store import Store, open_store
@@ -48,6 +49,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, metavar="N",
                    help=f"local worker processes (default: the usable cores, {cores} here; 1 = in this process); "
                         "results do not depend on it")
+    p.add_argument("--batch", type=int, metavar="N",
+                   help=f"trials a local worker steps together as arenas of one batch (default {BATCH}); 1 = each "
+                        "trial alone, as on a --cluster; results do not depend on it, only the time does")
     p.add_argument("--resume", action="store_true",
                    help="continue the sweep in RESULTS.sqlite: run only the trials it lacks (same spec only)")
     p.add_argument("--cluster", metavar="ADDRESS",
@@ -65,6 +69,10 @@ def run(args: argparse.Namespace) -> int:
         raise LogicbotsError("--workers is for a local run; with --cluster the scheduler's workers run the trials")
     if args.seed is not None and args.seed < 0:
         raise LogicbotsError(f"--seed must be >= 0, got {args.seed}")
+    if args.batch is not None and args.batch < 1:
+        raise LogicbotsError(f"--batch must be >= 1, got {args.batch}")
+    if args.batch is not None and args.batch > 1 and args.cluster:
+        raise LogicbotsError("--batch is for a local run; with --cluster each trial is a task of its own (--batch 1)")
     spec = load_spec(resolve_spec(args.spec))
     if args.seed is not None:
         spec = spec.with_seed(args.seed)
@@ -95,10 +103,13 @@ def run(args: argparse.Namespace) -> int:
 
 @contextmanager
 def _executor(args: argparse.Namespace) -> Iterator[Executor]:
-    """Serial, a local pool, or a Dask client (connected first: an unreachable scheduler makes no results file)."""
+    """Batches, serial, a local pool, or a Dask client (connected first: an unreachable scheduler makes no results file)."""
     if not args.cluster:
         workers = args.workers or usable_cores()
-        yield Serial() if workers == 1 else Pool(workers)
+        if args.batch != 1:
+            yield Batched(workers, args.batch or BATCH)
+        else:
+            yield Serial() if workers == 1 else Pool(workers)
         return
     dask = Dask.connect(args.cluster)
     try:

@@ -8,6 +8,9 @@ are the same whichever executor ran them; only ``wall_time`` differs.
 * :class:`Serial` — one trial after another here (``--workers 1``).
 * :class:`Pool` — a local process pool (``--workers N``), whose workers end
   with the sweep however it ends (:func:`worker_pool`).
+* :class:`Batched` — the trials as arenas of batches (:mod:`logicbots.batched`),
+  in this process or a share of them in each of ``workers`` processes, each
+  trial sent back as it finishes (the default of ``logicbots sweep``).
 * :class:`Dask` — an existing ``dask.distributed`` scheduler (``--cluster
   ADDRESS``), connected before the results file is made.  A trial whose worker dies is rerun on another by the scheduler
   (up to its ``allowed-failures``); a trial that raises is retried
@@ -87,7 +90,7 @@ WORKER_GRACE = 2.0
 
 
 @contextmanager
-def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+def worker_pool(workers: int, results: "multiprocessing.queues.SimpleQueue | None" = None) -> Iterator[ProcessPoolExecutor]:
     """A process pool whose workers end promptly when the sweep does not finish.
 
     ``ProcessPoolExecutor``'s own exit waits for every queued trial, so an
@@ -98,9 +101,11 @@ def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     the whole process group, and the parent alone decides what stops.  On
     Linux a worker is also sent SIGTERM by the kernel when the parent dies
     however it died (``kill -9`` included), so no worker outlives its sweep.
+    ``results``: a queue each worker may send outcomes on as it goes
+    (:class:`Batched`), handed to the workers as they start.
     """
     before = set(multiprocessing.active_children())
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals, initargs=(os.getpid(),))
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_start, initargs=(os.getpid(), results))
     try:
         yield pool
     except BaseException:
@@ -117,8 +122,14 @@ def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     pool.shutdown()
 
 
-def _worker_signals(parent: int) -> None:
+#: In a worker of :func:`worker_pool`: the queue it sends outcomes on as they come (None: it returns them).
+_RESULTS = None
+
+
+def _worker_start(parent: int, results: "multiprocessing.queues.SimpleQueue | None") -> None:
     """In each worker: Ctrl-C is the parent's; SIGTERM ends the worker at once, and comes when the parent dies."""
+    global _RESULTS
+    _RESULTS = results
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the CLI's handler, inherited by fork
     if sys.platform.startswith("linux"):
@@ -129,6 +140,90 @@ def _worker_signals(parent: int) -> None:
         if os.getppid() != parent:  # the parent died before the prctl
             os._exit(1)
     release()  # forked inside signals.held(): SIGTERM was blocked
+
+
+class Batched:
+    """The trials as arenas of batches (:func:`logicbots.batched.run_trials_batched`), ``batch`` at most at a time (default :data:`logicbots.batched.BATCH`).
+
+    With ``workers > 1`` the jobs are dealt out in turn (job ``i`` to share
+    ``i % workers``, so every share has the grid's mix of populations and
+    qualities, and about its cost) and each worker runs its share in batches
+    of equal size, sending each trial back as it finishes, so the store
+    commits it at once and a kill loses at most the trials then running.
+    A trial's ``wall_time`` is the time from its batch's start to its end.
+    Jobs with fuse maps in the loop (``chips``) cannot be batched; they run
+    one at a time (:class:`Pool`) after the rest.
+    """
+
+    def __init__(self, workers: int, batch: int | None = None) -> None:
+        from ..batched import BATCH  # not at import: logicbots.batched imports this package
+
+        self.workers = workers
+        self.batch = BATCH if batch is None else batch
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, dict]]:
+        lone = [j for j in jobs if j.kwargs.get("chips")]
+        together = [j for j in jobs if not j.kwargs.get("chips")]
+        by_index = {j.index: j for j in together}
+        if self.workers <= 1 or len(together) <= 1:
+            for outcome in _batched_outcomes(together, self.batch):
+                yield by_index[outcome["index"]], outcome
+        elif together:
+            yield from self._pool(together, by_index)
+        if lone:
+            yield from (Serial() if self.workers <= 1 else Pool(self.workers)).run(lone)
+
+    def _pool(self, jobs: Sequence[Job], by_index: dict[int, Job]) -> Iterator[tuple[Job, dict]]:
+        shares = [list(jobs[k::self.workers]) for k in range(min(self.workers, len(jobs)))]
+        results = multiprocessing.get_context().SimpleQueue()
+        with worker_pool(len(shares), results) as pool:
+            with held():  # submit() forks the workers (see Pool.run)
+                futures = [pool.submit(_send_batched, share, self.batch) for share in shares]
+            left = len(jobs)
+            while left:
+                if not results.empty():
+                    outcome = results.get()
+                    left -= 1
+                    yield by_index[outcome["index"]], outcome
+                    continue
+                for fut in futures:  # a worker that stopped early: its error, or its death
+                    if fut.done():
+                        try:
+                            fut.result()
+                        except BrokenProcessPool:
+                            raise LogicbotsError("a worker process died (killed from outside, or out of memory) "
+                                                 "while running trials; the trials finished so far are kept") from None
+                if all(f.done() for f in futures) and results.empty():
+                    raise RuntimeError(f"the workers ended with {left} trials unreported")
+                time.sleep(POLL)
+
+
+#: Seconds between looks at the batched workers' queue when it is empty.
+POLL = 0.01
+
+
+def _batched_outcomes(jobs: Sequence[Job], batch: int) -> Iterator[dict]:
+    """Each job's :func:`run_job`-style outcome as its trial finishes, the jobs in batches of equal size."""
+    from ..batched import run_trials_batched
+
+    if not jobs:
+        return
+    batches = -(-len(jobs) // batch)
+    size = -(-len(jobs) // batches)
+    for first in range(0, len(jobs), size):
+        chunk = jobs[first:first + size]
+        start = time.perf_counter()
+        for position, result in run_trials_batched([j.kwargs for j in chunk], batch=size):
+            yield {"index": chunk[position].index, "result": result, "wall_time": time.perf_counter() - start}
+
+
+def _send_batched(jobs: Sequence[Job], batch: int) -> int:
+    """In a worker: run the share, sending each outcome on the pool's queue as it comes; returns how many."""
+    sent = 0
+    for outcome in _batched_outcomes(jobs, batch):
+        _RESULTS.put(outcome)
+        sent += 1
+    return sent
 
 
 class Dask:
@@ -167,4 +262,4 @@ class Dask:
         self.client.close()
 
 
-__all__ = ["CONNECT_TIMEOUT", "Dask", "Executor", "Pool", "RETRIES", "Serial", "WORKER_GRACE", "run_job", "worker_pool"]
+__all__ = ["Batched", "CONNECT_TIMEOUT", "Dask", "Executor", "Pool", "RETRIES", "Serial", "WORKER_GRACE", "run_job", "worker_pool"]
