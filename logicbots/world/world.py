@@ -38,6 +38,8 @@ from ..errors import ScenarioError
 from ..ir import SensorSpec
 from .scenario import Scenario, Speeds
 from .backends import BodyDrive, Drive, PymunkSensing, Sensing, default_backends
+from .chipmunk import Channel, step_space
+from .contacts import BodyCodes, new_pairs, touching
 from .sensing import Ambient, ContactSet, GroundTruth, Plan, resolve_specs
 from .constants import CAT_BOX, CAT_ROBOT, CAT_WALL, RADIUS
 
@@ -146,11 +148,10 @@ class World:
         n = self.n_robots
         self._rows_robot = slice(1, 1 + n)
         self._rows_ctrl = slice(1 + n, 1 + 2 * n)
-        self._state_buf = pb.Buffer()
-        self._arb_buf = pb.Buffer()
-        self._vel = np.zeros((len(self._body_ids), 3))
-        self._vel_buf = pb.Buffer()
-        self._vel_buf.set_float_buf(self._vel)
+        self._state_ch = Channel(_STATE)
+        self._arb_ch = Channel(_ARB)
+        self._vel_ch = Channel(_VEL)
+        self._use_vel(np.zeros((len(self._body_ids), 3)))
         self.command = np.zeros(n)  # commanded forward speed, d/tick (for the back switch)
         self._pairs_prev = np.zeros(0, dtype=np.int64)
         self._pairs_prev_keys: set[int] | None = set()  # the same pairs as a set, when current
@@ -305,29 +306,28 @@ class World:
         if ids[: len(want)].tolist() != want or len(ids) != len(want) + 1:
             raise RuntimeError("pymunk.batch body order differs from insertion order")
         # id -> code: robot k -> k, box -> N, anything else (walls) -> N + 1
-        codes = np.concatenate([[self.n_robots], np.arange(self.n_robots)])
-        order = np.argsort(ids[: 1 + self.n_robots], kind="stable")
-        self._id_sorted = ids[: 1 + self.n_robots][order]
-        self._id_code = codes[order]
-        self._code_dict = dict(zip(ids[: 1 + self.n_robots].tolist(), codes.tolist()))
+        self._codes = BodyCodes([(ids[: 1 + self.n_robots], self.n_robots)])
+        codes = [self.n_robots] + list(range(self.n_robots))
+        self._code_dict = dict(zip(ids[: 1 + self.n_robots].tolist(), codes))
         return ids
+
+    def _use_vel(self, vel: np.ndarray) -> None:
+        """Write every body's velocity from ``vel`` (its rows, C-contiguous) at each step; a batch passes a view of its own."""
+        self._vel = vel
+        self._vel_ch.use_floats(vel)
 
     # ------------------------------------------------------------------ state
 
     def _read_state(self) -> None:
         n = self.n_robots
         if self.sensing == "fast":
-            buf = self._state_buf
-            buf.clear()
-            pb.get_space_bodies(self.space, _STATE, buf)
-            st = np.frombuffer(buf.float_buf()).reshape(-1, 6).copy()  # one copy; views below
-            self.positions = st[self._rows_robot, _POS]
-            self.headings = st[self._rows_robot, _ANGLE]
-            self.velocities = st[self._rows_robot, 3:5]
-            self.spins = st[self._rows_robot, 5]
+            ch = self._state_ch
+            ch.clear()
+            ch.get_bodies(self.space)
+            st = ch.float_array().reshape(-1, 6).copy()  # one copy; views below
             self._vel[:] = st[:, 3:6]
-            self.box_position = st[0, _POS]
-            self.box_angle = float(st[0, _ANGLE])
+            x, y = st[0, _POS].tolist()
+            self._take_state(st, x, y, st[0, _ANGLE].item())
         else:
             self.positions = np.array([tuple(b.position) for b in self.robots]).reshape(n, 2)
             self.headings = np.array([b.angle for b in self.robots])
@@ -335,42 +335,38 @@ class World:
             self.spins = np.array([b.angular_velocity for b in self.robots])
             self.box_position = np.array(tuple(self.box.position))
             self.box_angle = float(self.box.angle)
+            self._box_xy = (float(self.box_position[0]), float(self.box_position[1]))
         self._read_contacts()
+
+    def _take_state(self, st: np.ndarray, box_x: float, box_y: float, box_angle: float) -> None:
+        """This tick's state from ``st``, this world's ``_STATE`` rows (fresh each tick: the arrays are views of it).
+
+        ``box_x``, ``box_y``, ``box_angle``: row 0's position and angle as Python floats
+        (a batch reads every arena's in one call).
+        """
+        rows = self._rows_robot
+        self.positions = st[rows, _POS]
+        self.headings = st[rows, _ANGLE]
+        self.velocities = st[rows, 3:5]
+        self.spins = st[rows, 5]
+        self.box_position = st[0, _POS]
+        self.box_angle = box_angle
+        self._box_xy = (box_x, box_y)
 
     def _read_contacts(self) -> None:
         """Touching pairs after the step: for bump switches and the collision count."""
-        buf = self._arb_buf
-        buf.clear()
-        pb.get_space_arbiters(self.space, _ARB, buf)
-        flat = memoryview(buf.int_buf()).cast("P")  # (body a id, body b id, contact count) per arbiter
+        ch = self._arb_ch
+        ch.clear()
+        ch.get_arbiters(self.space)
+        flat = memoryview(ch.int_bytes()).cast("P")  # (body a id, body b id, contact count) per arbiter
         if len(flat) <= 3 * self.FEW_CONTACTS:
-            self._few_contacts(flat.tolist(), buf.float_buf())
+            self._few_contacts(flat.tolist(), ch.float_bytes())
             return
-        ints = np.frombuffer(buf.int_buf(), dtype=np.uintp).reshape(-1, 3)
-        touching = ints[:, 2] > 0
-        if not touching.any():
-            self.contacts = ContactSet.empty()
-            self._pairs_prev = self._pairs_prev[:0]
-            self._pairs_prev_keys = None
-            return
-        normals = np.frombuffer(buf.float_buf()).reshape(-1, 2)
-        a = self._code_of(ints[touching, 0].astype(np.uint64))
-        b = self._code_of(ints[touching, 1].astype(np.uint64))
-        normal = normals[touching]
-        n = self.n_robots
-        with_robot = (a < n) | (b < n)
-        a, b, normal = a[with_robot], b[with_robot], normal[with_robot]
-        # The normal points from body a to body b: a robot's contact lies along
-        # the normal if it is a, against it if it is b.
-        side_a, side_b = a < n, b < n
-        robot = np.concatenate([a[side_a], b[side_b]])
-        direction = np.concatenate([normal[side_a], -normal[side_b]])
-        self.contacts = ContactSet(robot, direction[:, 0].copy(), direction[:, 1].copy())
-        keys = np.unique(np.minimum(a, b) * (n + 2) + np.maximum(a, b))
-        if len(self._pairs_prev):
-            self.collisions += int(np.count_nonzero(~np.isin(keys, self._pairs_prev, assume_unique=True)))
-        else:
-            self.collisions += len(keys)
+        ints = np.frombuffer(ch.int_bytes(), dtype=np.uintp).reshape(-1, 3)
+        normals = ch.float_array().reshape(-1, 2)
+        robot, nx, ny, _, keys = touching(self._codes, ints, normals, np.zeros(len(ints), np.int64))
+        self.contacts = ContactSet(robot, nx, ny)
+        self.collisions += len(new_pairs(keys, self._pairs_prev))
         self._pairs_prev = keys
         self._pairs_prev_keys = None
 
@@ -411,12 +407,6 @@ class World:
             self.collisions += len(keys - prev)
             self._pairs_prev = np.array(sorted(keys), dtype=np.int64)
         self._pairs_prev_keys = keys
-
-    def _code_of(self, ids: np.ndarray) -> np.ndarray:
-        pos = np.searchsorted(self._id_sorted, ids)
-        pos = np.minimum(pos, len(self._id_sorted) - 1)
-        hit = self._id_sorted[pos] == ids
-        return np.where(hit, self._id_code[pos], self.n_robots + 1)
 
     # ------------------------------------------------------------------ public
 
@@ -511,14 +501,15 @@ class World:
 
     def step(self) -> None:
         """Advance one tick (the scenario's dt, in ``physics.substeps`` pymunk steps)."""
+        space = self.space
         if self.sensing == "fast":
-            pb.set_space_bodies(self.space, _VEL, self._vel_buf)
+            self._vel_ch.set_bodies(space)
         h = self.dt / self.scenario.physics.substeps
         for _ in range(self.scenario.physics.substeps):
-            self.space.step(h)
+            step_space(space, h)
         self.tick += 1
         self._read_state()
-        self.box_path.append((float(self.box_position[0]), float(self.box_position[1])))
+        self.box_path.append(self._box_xy)
 
     @property
     def box_displacement(self) -> float:
@@ -528,7 +519,7 @@ class World:
     @property
     def box_off_edge(self) -> bool:
         """The box's centre has left the arena square (the paper's "off the edge of the world")."""
-        x, y = self.box_position
+        x, y = self._box_xy
         size = self.scenario.arena.size
         return not (0.0 <= x <= size and 0.0 <= y <= size)
 
