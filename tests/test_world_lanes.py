@@ -7,7 +7,7 @@ import pytest
 
 from logicbots.ir import SensorSpec
 from logicbots.world import World, parse_scenario
-from logicbots.world.lanes import Arena, sense_lanes
+from logicbots.world.lanes import Arena, Lanes, sense_lanes
 from logicbots.world.scalar import sense_scalar
 from logicbots.world.sensing import Plan
 
@@ -72,3 +72,25 @@ def test_an_arena_with_no_queries_or_one_robot():
     assert got[0].shape == (len(plan.specs), 0)
     for a, g in zip(arenas[1:], got[1:]):
         assert np.array_equal(g, sense_scalar(plan, a.truth, a.ambient, a.idx))
+
+
+def test_one_layout_over_ticks_with_still_and_turning_robots():
+    """A layout kept across ticks (as a batch keeps it) reads what each arena reads alone, every tick.
+
+    Lanes reuses the cosines of robots whose heading did not change since its last pass: here
+    some robots stand still, some drive straight, some turn, and the scenes change under it.
+    """
+    rng = np.random.default_rng(77)
+    worlds = [arena_world(rng, 40 + k) for k in range(5)]
+    plan = Plan.of(random_specs(rng, 14))
+    lanes = Lanes([Arena(w.truth(), w.ambient, np.arange(w.n_robots)) for w in worlds])
+    for tick in range(30):
+        got = lanes.sense(plan, [w.truth() for w in worlds])
+        for w, g in zip(worlds, got):
+            want = sense_scalar(plan, w.truth(), w.ambient, np.arange(w.n_robots))
+            assert np.array_equal(g.view(np.int64), want.view(np.int64)), tick
+        for w in worlds:
+            left = rng.choice([0.0, 0.05, 0.1], size=w.n_robots)
+            right = np.where(rng.random(w.n_robots) < 0.5, left, rng.choice([0.0, 0.05, -0.05], size=w.n_robots))
+            w.drive(left, right)
+            w.step()

@@ -5,33 +5,40 @@ each trial the readings it gets alone, bit for bit, and alone a world below
 :data:`~logicbots.world.scalar.SCALAR_BELOW` robots senses with the plain
 float kernel of :mod:`logicbots.world.scalar`.  That kernel costs several
 microseconds of interpreter per robot; here the same readings for hundreds
-of arenas come from a few hundred numpy calls in all, so the cost per robot
-falls to a fraction of it.
+of arenas come from a couple of hundred numpy calls in all, so the cost per
+robot falls to a fraction of it.  A numpy call on a few hundred elements
+costs about what its overhead does, so sensors of one kind are computed
+together, as the rows of 2-D arrays (their constants as columns), not one
+after another: the call count stays the same whatever the number of
+sensors, cones or edge rays.
 
 Bit for bit, by construction: every reading goes through the float operations
 the kernel's plain loop performs, in its order — the same products, sums,
 quotients and comparisons, elementwise (IEEE arithmetic gives each element
-the bits a Python float would get).  What numpy's whole-array functions
-might do differently is not used: cosines, sines and ``hypot`` are Python's
-own (``map(math.cos, ...)``; numpy's ``hypot`` differs from ``math.hypot``
-in the last bit about once in 160 calls here, and its trigonometry may use
-vendor SIMD code on other processors), minima are exact whatever the order,
-and the one sum (acoustic loudness) is taken with ``np.add.at``, which adds
-in index order, the kernel's order.  The kernel's early-outs are kept as
-masks where they gate a value, so a skipped branch is skipped here too.
-The tests hold this module against ``sense_scalar`` with ``array_equal``.
+the bits a Python float would get; stacking sensors as rows changes which
+elements share a call, not what is computed for each).  What numpy's
+whole-array functions might do differently is not used: cosines, sines and
+``hypot`` are Python's own (``map(math.cos, ...)``; numpy's ``hypot``
+differs from ``math.hypot`` in the last bit about once in 160 calls here,
+and its trigonometry may use vendor SIMD code on other processors), minima
+are exact whatever the order, and the one sum (acoustic loudness) is taken
+with ``np.add.at``, which adds in index order, the kernel's order.  The
+kernel's early-outs are kept as masks where they gate a value, so a skipped
+branch is skipped here too.  The tests hold this module against
+``sense_scalar`` with ``array_equal``.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from itertools import chain
 from typing import Sequence
 
 import numpy as np
 
 from .constants import RADIUS
-from .scalar import BOUND_SLACK, _digest
+from .scalar import BOUND_SLACK, _Digest, _digest
 from .sensing import Ambient, GroundTruth, Plan
 
 INF = math.inf
@@ -39,19 +46,63 @@ INF = math.inf
 
 def _map(fn, a: np.ndarray) -> np.ndarray:
     """``fn`` (a ``math`` function) of every element, in Python floats: the scalar kernel's bits."""
-    return np.fromiter(map(fn, a.tolist()), dtype=np.float64, count=len(a))
+    return np.fromiter(map(fn, a.ravel().tolist()), dtype=np.float64, count=a.size).reshape(a.shape)
 
 
 def _map2(fn, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.fromiter(map(fn, a.tolist(), b.tolist()), dtype=np.float64, count=len(a))
 
 
-def _prox(t: np.ndarray, rng: float) -> np.ndarray:
+def _prox(t: np.ndarray, rng) -> np.ndarray:
     """The kernel's ``1 - gap/range`` (gap = t - radius, clamped at 0; 0 beyond range)."""
     gap = t - 0.5
     gap = np.where(gap < 0.0, 0.0, gap)
-    with np.errstate(invalid="ignore"):
-        return np.where(gap <= rng, 1.0 - gap / rng, 0.0)
+    return np.where(gap <= rng, 1.0 - gap / rng, 0.0)
+
+
+def _col(values) -> np.ndarray:
+    """Per-sensor constants as a column, to broadcast against (sensors, robots) arrays."""
+    return np.array(list(values), dtype=np.float64).reshape(-1, 1)
+
+
+class _Stack:
+    """A digest's per-sensor constants as index arrays and columns: each sensor kind one 2-D pass.
+
+    Made once per plan (cached with the digest, :func:`_stack`).
+    """
+
+    def __init__(self, d: _Digest) -> None:
+        self.digest = d
+        self.offsets = _col(d.offsets)
+        rs = d.robot_sensors  # (row, axis, lim2, acoustic?, cos half, sin half, range)
+        self.r_axis = np.array([s[1] for s in rs], dtype=np.int64)
+        self.r_ch, self.r_sh = _col(s[4] for s in rs), _col(s[5] for s in rs)
+        self.r_narrow = [(i, s[2]) for i, s in enumerate(rs) if s[2] != d.reach2]  # reach below the widest
+        ws = d.wall_sensors  # (row, axis, lim, range, cos half, cos edge, sin half)
+        self.w_rows = [s[0] for s in ws]
+        self.w_axis = np.array([s[1] for s in ws], dtype=np.int64)
+        self.w_lim, self.w_rng, self.w_ch, self.w_ce, self.w_sh = (_col(s[i] for s in ws) for i in range(2, 7))
+        bc = d.box_cones  # (axis, reach, obstacle only?, cos half, cos edge, sin half, rows, obstacle rows)
+        self.b_axis = np.array([c[0] for c in bc], dtype=np.int64)
+        self.b_reach, self.b_ch, self.b_ce, self.b_sh = (_col(c[i] for c in bc) for i in (1, 3, 4, 5))
+        self.b_any_edge = any(c[4] > 0.0 for c in bc)
+        self.b_no_edge = np.array([[not c[4] > 0.0] for c in bc], dtype=bool).reshape(-1, 1)
+        self.b_light = [q for q, c in enumerate(bc) if not c[2]]
+        self.b_t_rows = sorted({r for c in bc for r in c[7]})  # obstacle rows: read and lowered by the box
+        self.l_axis = np.array([u for u, _ in d.light_groups], dtype=np.int64)
+
+
+_STACKS: dict[int, _Stack] = {}
+
+
+def _stack(d: _Digest) -> _Stack:
+    """The digest's :class:`_Stack`, cached by identity (as digests are)."""
+    hit = _STACKS.get(id(d))
+    if hit is None or hit.digest is not d:
+        if len(_STACKS) >= 64:
+            _STACKS.clear()
+        hit = _STACKS[id(d)] = _Stack(d)
+    return hit
 
 
 @dataclass(frozen=True)
@@ -96,6 +147,8 @@ class Lanes:
         self.q_robot = np.concatenate(qg) if qg else empty
         self.pair_q = np.concatenate(pq) if pq else empty
         self.pair_j = np.concatenate(pj) if pj else empty
+        # Query q's pairs are pair_q's run pair_start[q]:pair_start[q + 1] (pair_q ascends).
+        self.pair_start = np.searchsorted(self.pair_q, np.arange(len(self.q_robot) + 1)).astype(np.int64)
         self.q_base = np.concatenate([[0], np.cumsum([len(a.idx) for a in arenas])]).astype(np.int64)
         self.where = np.full(int(self.base[-1]), -1, dtype=np.int64)  # global robot -> query, -1 if not asked
         self.where[self.q_robot] = np.arange(len(self.q_robot))
@@ -123,6 +176,34 @@ class Lanes:
         self.level = per(lambda a: a.ambient.level)[qa]
         self.variation = per(lambda a: a.ambient.variation)[qa]
         self._far2: dict[float, np.ndarray] = {}
+        self._axes: dict[int, tuple] = {}  # per plan: last tick's headings (bits) and their axes
+
+    def axes(self, st: "_Stack", h: np.ndarray, forward: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Every query's ``cos(h + off)``, ``sin(h + off)`` per distinct offset, one row each; then cos(h) itself
+        (not h + 0.0: at h = -0.0 their sines differ) when ``forward`` speed is read.
+
+        Python's cos and sin, taken only for the robots whose heading changed (by its bits) since the
+        last tick: most robots of a batch are driving straight or stopped, and the same float gives
+        the same cosine.
+        """
+        bits = h.view(np.int64)
+        hit = self._axes.get(id(st))
+        if hit is None or hit[0] is not st or hit[1] != forward:
+            ask = np.arange(len(h))
+            ax = np.empty((len(st.offsets) + forward, len(h)))
+            ay = np.empty_like(ax)
+        else:
+            ask = np.flatnonzero(bits != hit[2])
+            ax, ay = hit[3].copy(), hit[4].copy()
+        if len(ask):
+            m = len(st.offsets)
+            turned = np.empty((m + forward, len(ask)))
+            turned[:m] = h[ask] + st.offsets
+            if forward:
+                turned[m] = h[ask]
+            ax[:, ask], ay[:, ask] = _map(math.cos, turned), _map(math.sin, turned)
+        self._axes[id(st)] = (st, forward, bits, ax, ay)
+        return ax, ay
 
     def box_far2(self, box_range: float) -> np.ndarray:
         """Per query, the squared distance from the box centre within which a box sensor of that reach can see it."""
@@ -153,79 +234,34 @@ def sense_lanes(plan: Plan, arenas: Sequence[Arena]) -> list[np.ndarray]:
 
 def _sense(plan: Plan, lay: Lanes, truths: Sequence[GroundTruth]) -> np.ndarray:
     d = _digest(plan)
+    st = _stack(d)
     n_q = len(lay.q_robot)
-    qa, qg = lay.q_arena, lay.q_robot
+    qg = lay.q_robot
     pos = np.concatenate([t.positions for t in truths])
     xs, ys = pos[:, 0].copy(), pos[:, 1].copy()
     hs = np.concatenate([t.headings for t in truths])
     px, py, h = xs[qg], ys[qg], hs[qg]
     vals = np.zeros((d.n_s, n_q))
-    # Axes: the kernel's ``cos(h + off)`` per distinct offset.
-    ax, ay = [], []
-    for o in d.offsets:
-        turned = h + o
-        ax.append(_map(math.cos, turned))
-        ay.append(_map(math.sin, turned))
+    # Axes: the kernel's ``cos(h + off)`` per distinct offset, one row each; then cos(h) itself
+    # (not h + 0.0: at h = -0.0 their sines differ) when the forward speed is read.
+    m = len(d.offsets)
+    ax, ay = lay.axes(st, h, d.needs_forward)
     t = {k: np.full(n_q, INF) for k in sorted({k for k, _ in d.nearest} | {k for k, *_ in d.wall_sensors})}
-
-    # Robots seen by robot-seeing sensors: every in-arena pair within the widest reach.
     if d.robot_sensors and len(lay.pair_q):
-        pq, pj = lay.pair_q, lay.pair_j
-        dx = xs[pj] - px[pq]
-        dy = ys[pj] - py[pq]
-        d2 = dx * dx + dy * dy
-        keep = np.flatnonzero(~(d2 > d.reach2))
-        pq, dx, dy, d2 = pq[keep], dx[keep], dy[keep], d2[keep]
-        dist = _map2(math.hypot, dx, dy)
-        for k, u, lim2, loud, c_h, s_h, rng_k in d.robot_sensors:
-            sel = slice(None) if lim2 == d.reach2 else np.flatnonzero(~(d2 > lim2))
-            sq, sdx, sdy, sdist = pq[sel], dx[sel], dy[sel], dist[sel]
-            a_x, a_y = ax[u][sq], ay[u][sq]
-            along = sdx * a_x + sdy * a_y
-            across = np.abs(sdx * a_y - sdy * a_x)
-            cos_b = along * c_h + across * s_h
-            sin_b = across * c_h - along * s_h
-            rest = 0.25 - sin_b * sin_b
-            cut = np.where((cos_b > 0) & (sin_b <= 0.5), cos_b - np.sqrt(np.where(rest > 0.0, rest, 0.0)), INF)
-            tk = np.where(along >= sdist * c_h, sdist - 0.5, cut)
-            if loud:
-                seen = tk != INF
-                np.add.at(vals[k], sq[seen], _prox(tk[seen], rng_k))  # in pair order: the kernel's sum
-            else:
-                np.minimum.at(t[k], sq, tk)
-
+        _robots(d, st, lay, xs, ys, px, py, ax, ay, t, vals)
     if d.wall_sensors:
-        size = lay.size
-        far_x, far_y = size - px, size - py
-        edge = np.where(px < far_x, px, far_x)
-        edge = np.where(py < edge, py, edge)
-        edge = np.where(far_y < edge, far_y, edge)
-        near_wall = edge <= d.wall_reach
-        faces = ((px, -1.0, 0.0), (far_x, 1.0, 0.0), (py, 0.0, -1.0), (far_y, 0.0, 1.0))
-        for k, u, lim, rng_k, c_h, c_e, s_h in d.wall_sensors:
-            x, y = ax[u], ay[u]
-            gate = near_wall & ~(edge - 0.5 > rng_k)
-            edges_k = ((x * c_e + y * s_h, y * c_e - x * s_h), (x * c_e - y * s_h, y * c_e + x * s_h))
-            best = t[k]
-            for dw, nx, ny in faces:
-                face = gate & ~(dw > lim)
-                best = np.where(face & (nx * x + ny * y >= c_h) & (dw < best), dw, best)
-                for ex, ey in edges_k:
-                    c = nx * ex + ny * ey
-                    q = dw / c
-                    best = np.where(face & (c > 1e-12) & (q < best), q, best)
-            t[k] = best
-
-    cones = _box(d, lay, truths, px, py, ax, ay, t)
+        _walls(d, st, lay, px, py, ax, ay, t)
+    light = _box(d, st, lay, truths, px, py, ax, ay, t) if d.box_cones else None
     for k, rng_k in d.nearest:
         vals[k] = _prox(t[k], rng_k)
     if d.light_groups:
-        _ambient(d, lay, px, py, ax, ay, vals)
-    _shade(d, lay, xs, ys, px, py, cones, vals)
+        _ambient(d, st, lay, px, py, ax, ay, vals)
+    if light is not None:
+        _shade(d, lay, xs, ys, px, py, light, vals)
     forward = None
     if d.needs_forward:
         vel = np.concatenate([t.velocities for t in truths])
-        forward = (vel[qg, 0] * _map(math.cos, h) + vel[qg, 1] * _map(math.sin, h)) * lay.dt
+        forward = (vel[qg, 0] * ax[m] + vel[qg, 1] * ay[m]) * lay.dt
         for k in d.motion_rows:
             vals[k] = forward
     if d.switches:
@@ -233,36 +269,91 @@ def _sense(plan: Plan, lay: Lanes, truths: Sequence[GroundTruth]) -> np.ndarray:
     return vals
 
 
-def _box(d, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_all) -> dict[int, tuple]:
-    """The box cones: obstacle rows' nearest distances lowered, light cones' (seen, tb, qx, qy) returned.
+def _robots(d, st: _Stack, lay: Lanes, xs, ys, px, py, ax, ay, t, vals) -> None:
+    """Robots seen by robot-seeing sensors: every in-arena pair within the widest reach, sensors as rows."""
+    pq, pj = lay.pair_q, lay.pair_j
+    dx = xs[pj] - px[pq]
+    dy = ys[pj] - py[pq]
+    d2 = dx * dx + dy * dy
+    keep = np.flatnonzero(~(d2 > d.reach2))
+    pq, dx, dy, d2 = pq[keep], dx[keep], dy[keep], d2[keep]
+    dist = _map2(math.hypot, dx, dy)
+    a_x, a_y = ax[st.r_axis][:, pq], ay[st.r_axis][:, pq]
+    c_h, s_h = st.r_ch, st.r_sh
+    along = dx * a_x + dy * a_y
+    across = np.abs(dx * a_y - dy * a_x)
+    cos_b = along * c_h + across * s_h
+    sin_b = across * c_h - along * s_h
+    rest = 0.25 - sin_b * sin_b
+    cut = np.where((cos_b > 0) & (sin_b <= 0.5), cos_b - np.sqrt(np.where(rest > 0.0, rest, 0.0)), INF)
+    tk = np.where(along >= dist * c_h, dist - 0.5, cut)
+    for i, lim2 in st.r_narrow:  # a pair beyond a shorter sensor's reach is unseen by it (INF changes nothing)
+        tk[i] = np.where(d2 > lim2, INF, tk[i])
+    for i, (k, _, _, loud, _, _, rng_k) in enumerate(d.robot_sensors):
+        if loud:
+            seen = tk[i] != INF
+            np.add.at(vals[k], pq[seen], _prox(tk[i][seen], rng_k))  # in pair order: the kernel's sum
+        else:
+            np.minimum.at(t[k], pq, tk[i])
+
+
+def _walls(d, st: _Stack, lay: Lanes, px, py, ax, ay, t) -> None:
+    """Wall faces seen by obstacle sensors, on the robots near a wall only, sensors as rows.
+
+    The kernel's face test ``nx * x + ny * y`` with (nx, ny) one of (±1, 0), (0, ±1) is ``±x``
+    or ``±y`` plus a zero, the same value up to the sign of a zero, which neither ``>= c_h``
+    nor ``> 1e-12`` can tell; so is its ``c`` for the edge directions, and ``dw / c`` is
+    only used where ``c > 1e-12``.  So the signs are applied directly.
+    """
+    size = lay.size
+    far_x, far_y = size - px, size - py
+    edge = np.where(px < far_x, px, far_x)
+    edge = np.where(py < edge, py, edge)
+    edge = np.where(far_y < edge, far_y, edge)
+    near = np.flatnonzero(edge <= d.wall_reach)
+    if not len(near):
+        return
+    edge = edge[near]
+    x, y = ax[st.w_axis][:, near], ay[st.w_axis][:, near]
+    gate = ~(edge - 0.5 > st.w_rng)
+    xc, ys_, yc, xs_ = x * st.w_ce, y * st.w_sh, y * st.w_ce, x * st.w_sh
+    edges = ((xc + ys_, yc - xs_), (xc - ys_, yc + xs_))
+    best = np.stack([t[k][near] for k in st.w_rows])
+    c_h, lim = st.w_ch, st.w_lim
+    for dw, axis, sign in ((px[near], 0, -1.0), (far_x[near], 0, 1.0), (py[near], 1, -1.0), (far_y[near], 1, 1.0)):
+        face = gate & ~(dw > lim)
+        facing = (x if axis == 0 else y) * sign  # exact: a sign flip
+        best = np.where(face & (facing >= c_h) & (dw < best), dw, best)
+        for ex, ey in edges:
+            c = (ex if axis == 0 else ey) * sign
+            q = dw / c
+            best = np.where(face & (c > 1e-12) & (q < best), q, best)
+    for i, k in enumerate(st.w_rows):
+        t[k][near] = best[i]
+
+
+def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_all):
+    """The box cones, cones as rows: obstacle rows' nearest distances lowered; for light cones, what ``_shade`` needs.
 
     Only the robots within reach of their box (the kernel's ``dc2 <= box_far2``) are computed, on
-    compressed arrays; the results are scattered back.
+    compressed arrays.  Returns ``(sub, seen, tb, qx, qy)``: the robots computed, per light cone
+    ``(cone, {light row: sees the box})``, and every cone's box distance and hit point on ``sub``.
     """
     qa_all = lay.q_arena
-    lights: dict[int, tuple] = {}
-    if not d.box_cones:
-        return lights
-    n_q = len(px_all)
-    angle = [tr.box_angle for tr in truths]
-    centre = np.array([tr.box_position for tr in truths], dtype=np.float64).reshape(-1, 2)
+    centre = np.concatenate([tr.box_position for tr in truths]).reshape(-1, 2)
     dcx = px_all - centre[qa_all, 0]
     dcy = py_all - centre[qa_all, 1]
     dc2 = dcx * dcx + dcy * dcy
     sub = np.flatnonzero(dc2 <= lay.box_far2(d.box_range))
-    tb_all = np.full(n_q, INF)
     if not len(sub):
-        for q, cone in enumerate(d.box_cones):
-            if not cone[2]:
-                lights[q] = ({r: np.zeros(n_q, dtype=bool) for r, _, obst in cone[6] if not obst}, tb_all, px_all, py_all)
-        return lights
+        return None
+    angle = np.array([tr.box_angle for tr in truths])
     qa = qa_all[sub]
     px, py, dcx, dcy, dc2 = px_all[sub], py_all[sub], dcx[sub], dcy[sub], dc2[sub]
-    ax = {u: ax_all[u][sub] for u in {cone[0] for cone in d.box_cones}}
-    ay = {u: ay_all[u][sub] for u in ax}
-    t = {r: t_all[r][sub] for cone in d.box_cones for r in cone[7]}
-    ca = np.array([math.cos(v) for v in angle])[qa]
-    sa = np.array([math.sin(v) for v in angle])[qa]
+    x, y = ax_all[:, sub][st.b_axis], ay_all[:, sub][st.b_axis]
+    t = {r: t_all[r][sub] for r in st.b_t_rows}
+    ca = _map(math.cos, angle)[qa]
+    sa = _map(math.sin, angle)[qa]
     half_box, bound, bound2, slack = lay.half_box[sub], lay.bound[sub], lay.bound2[sub], lay.slack[sub]
     ox = ca * dcx + sa * dcy
     oy = ca * dcy - sa * dcx
@@ -278,148 +369,175 @@ def _box(d, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_all) -> dict[i
     noy, poy = -half_box - oy, half_box - oy
     in_x = (-half_box <= ox) & (ox <= half_box)
     in_y = (-half_box <= oy) & (oy <= half_box)
-    for q, (u, reach_k, obstacle_only, c_h, c_e, s_h, rows, obstacles) in enumerate(d.box_cones):
-        x, y = ax[u], ay[u]
-        gate = ~(dist - 0.5 > reach_k)
+    gap = dist - 0.5
+    gate = ~(gap > st.b_reach)
+    tb = np.full(gate.shape, INF)
+    within = dist - slack
+    for q, (_, _, obstacle_only, _, _, _, rows, obstacles) in enumerate(d.box_cones):
         if obstacle_only:
-            nearer = np.zeros(len(px), dtype=bool)
-            for r in obstacles:
-                nearer |= t[r] > dist - slack
-            gate &= nearer
-        direct = gate & ((dist == 0) | (wx * x + wy * y >= dist * c_h))
-        rays = gate & ~direct
-        if c_e > 0.0:
-            along = -(dcx * x + dcy * y)
-            across = np.abs(dcy * x - dcx * y)
-            misses = (along * c_e + across * s_h < 0.0) | (across * c_e - along * s_h > bound)
-            rays &= ~(dc2 > bound2) | ~misses
-        single = obstacle_only and len(rows) == 1
-        tb = np.where(direct, dist, t[rows[0][0]] if single else INF)
-        qx = px + wx
-        qy = py + wy
-        ri = np.flatnonzero(rays)  # the edge rays, on the robots that need them only
-        if len(ri):
-            tb_r, qx_r, qy_r = _edge_rays(
-                x[ri], y[ri], c_e, s_h, wx[ri], wy[ri], inside[ri], ca[ri], sa[ri], nox[ri], pox[ri],
-                noy[ri], poy[ri], in_x[ri], in_y[ri], tb[ri], px[ri], py[ri], qx[ri], qy[ri], not obstacle_only)
-            tb[ri] = tb_r
-            if not obstacle_only:
-                qx[ri], qy[ri] = qx_r, qy_r
-        branch = direct | rays
-        seen = {}
+            nearer = t[obstacles[0]] > within
+            for r in obstacles[1:]:
+                nearer |= t[r] > within
+            gate[q] &= nearer
+            if len(rows) == 1:
+                tb[q] = t[rows[0][0]]  # a single row starts at its reading: a ray must beat it
+    direct = gate & ((dist == 0) | (wx * x + wy * y >= dist * st.b_ch))
+    rays = gate & ~direct
+    if st.b_any_edge:
+        along = -(dcx * x + dcy * y)
+        across = np.abs(dcy * x - dcx * y)
+        misses = (along * st.b_ce + across * st.b_sh < 0.0) | (across * st.b_ce - along * st.b_sh > bound)
+        rays &= ~(dc2 > bound2) | ~misses | st.b_no_edge
+    tb = np.where(direct, dist, tb)
+    n_c = len(d.box_cones)
+    qx = np.repeat((px + wx)[None], n_c, axis=0)
+    qy = np.repeat((py + wy)[None], n_c, axis=0)
+    ci, si = np.nonzero(rays)  # the edge rays, on the (cone, robot)s that need them only
+    if len(ci):
+        tb[ci, si], qx[ci, si], qy[ci, si] = _edge_rays(
+            x[ci, si], y[ci, si], st.b_ce[ci, 0], st.b_sh[ci, 0], wx[si], wy[si], inside[si], ca[si], sa[si],
+            nox[si], pox[si], noy[si], poy[si], in_x[si], in_y[si], tb[ci, si], px[si], py[si], qx[ci, si],
+            qy[ci, si])
+    branch = direct | rays
+    seen = []
+    for q, (_, reach_k, obstacle_only, _, _, _, rows, _) in enumerate(d.box_cones):
+        lit = {}
         for r, rng_r, is_obstacle in rows:
-            g = branch if not rng_r < reach_k else branch & ~(dist - 0.5 > rng_r)
+            g = branch[q] if not rng_r < reach_k else branch[q] & ~(gap > rng_r)
             if is_obstacle:
-                t[r] = np.where(g & (tb < t[r]), tb, t[r])
+                t[r] = np.where(g & (tb[q] < t[r]), tb[q], t[r])
             else:
-                full = np.zeros(n_q, dtype=bool)
-                full[sub] = g & (tb - 0.5 <= rng_r)
-                seen[r] = full
+                lit[r] = g & (tb[q] - 0.5 <= rng_r)
         if not obstacle_only:
-            tb_q, qx_q, qy_q = tb_all.copy(), px_all.copy(), py_all.copy()
-            tb_q[sub], qx_q[sub], qy_q[sub] = tb, qx, qy
-            lights[q] = (seen, tb_q, qx_q, qy_q)
+            seen.append((q, lit))
     for r, values in t.items():
         t_all[r][sub] = values
-    return lights
+    return sub, seen, tb, qx, qy
 
 
-def _edge_rays(x, y, c_e, s_h, wx, wy, inside, ca, sa, nox, pox, noy, poy, in_x, in_y, tb, px, py, qx, qy, track):
-    """The kernel's two edge rays of one box cone (axis ``(x, y)``) against the box: ``tb`` lowered, hit point moved."""
-    # Each ray is tested only if the nearest point does not already rule it out (the kernel's ``inside`` test).
-    for ex, ey, first in ((x * c_e + y * s_h, y * c_e - x * s_h, True), (x * c_e - y * s_h, y * c_e + x * s_h, False)):
-        facing = (wx * ey - wy * ex >= inside) if first else (wy * ex - wx * ey >= inside)
-        rux = ca * ex + sa * ey
-        ruy = ca * ey - sa * ex
-        pos_x, pos_y = rux > 0.0, ruy > 0.0
-        lo = np.where(pos_x, nox / rux, np.where(rux != 0.0, pox / rux, np.where(in_x, -INF, INF)))
-        hi = np.where(pos_x, pox / rux, np.where(rux != 0.0, nox / rux, np.where(in_x, INF, -INF)))
-        lo2 = np.where(pos_y, noy / ruy, np.where(ruy != 0.0, poy / ruy, np.where(in_y, -INF, INF)))
-        hi2 = np.where(pos_y, poy / ruy, np.where(ruy != 0.0, noy / ruy, np.where(in_y, INF, -INF)))
-        x_miss = (rux == 0.0) & ~in_x
-        tried = facing & ~x_miss & ~((lo >= tb) | (hi < 0.0))
-        near_t = np.where(lo > lo2, lo, lo2)
-        far_t = np.where(hi < hi2, hi, hi2)
-        te = np.where(near_t > 0.0, near_t, 0.0)
-        lower = tried & (near_t <= far_t) & (far_t >= 0) & (te < tb)
-        tb = np.where(lower, te, tb)
-        if track:
-            qx = np.where(lower, px + te * ex, qx)
-            qy = np.where(lower, py + te * ey, qy)
+def _edge_rays(x, y, c_e, s_h, wx, wy, inside, ca, sa, nox, pox, noy, poy, in_x, in_y, tb, px, py, qx, qy):
+    """The kernel's two edge rays of a box cone (axis ``(x, y)``) against the box: ``tb`` lowered, hit point moved.
+
+    Both rays' slab tests are one pass, as rows; then the first ray lowers ``tb`` and the second
+    ray lowers what the first left, as in the kernel.  The second ray's facing test
+    ``wy * ex - wx * ey`` is the first's expression negated (exactly: rounding is symmetric;
+    a zero's sign cannot change ``>=``).
+    """
+    xc, ys_, yc, xs_ = x * c_e, y * s_h, y * c_e, x * s_h
+    ex = np.stack((xc + ys_, xc - ys_))
+    ey = np.stack((yc - xs_, yc + xs_))
+    f = wx * ey - wy * ex
+    f[1] = -f[1]
+    facing = f >= inside
+    rux = ca * ex + sa * ey
+    ruy = ca * ey - sa * ex
+    pos_x, pos_y = rux > 0.0, ruy > 0.0
+    lo = np.where(pos_x, nox / rux, np.where(rux != 0.0, pox / rux, np.where(in_x, -INF, INF)))
+    hi = np.where(pos_x, pox / rux, np.where(rux != 0.0, nox / rux, np.where(in_x, INF, -INF)))
+    lo2 = np.where(pos_y, noy / ruy, np.where(ruy != 0.0, poy / ruy, np.where(in_y, -INF, INF)))
+    hi2 = np.where(pos_y, poy / ruy, np.where(ruy != 0.0, noy / ruy, np.where(in_y, INF, -INF)))
+    x_miss = (rux == 0.0) & ~in_x
+    near_t = np.where(lo > lo2, lo, lo2)
+    far_t = np.where(hi < hi2, hi, hi2)
+    te = np.where(near_t > 0.0, near_t, 0.0)
+    hits = facing & ~x_miss & ~(hi < 0.0) & (near_t <= far_t) & (far_t >= 0)
+    hx = px + te * ex
+    hy = py + te * ey
+    for i in (0, 1):
+        lower = hits[i] & ~(lo[i] >= tb) & (te[i] < tb)
+        tb = np.where(lower, te[i], tb)
+        qx = np.where(lower, hx[i], qx)
+        qy = np.where(lower, hy[i], qy)
     return tb, qx, qy
 
 
-def _ambient(d, lay: Lanes, px, py, ax, ay, vals) -> None:
-    """Light rows' ambient sample: the kernel's bilinear lattice read, in each arena's own field."""
+def _ambient(d, st: _Stack, lay: Lanes, px, py, ax, ay, vals) -> None:
+    """Light rows' ambient sample: the kernel's bilinear lattice read, in each arena's own field, axes as rows."""
     lattice, base, cols, top = lay.lattice, lay.lat_base, lay.lat_cols, lay.lat_top
     spacing, level, variation = lay.spacing, lay.level, lay.variation
     flat = variation == 0
-    for u, rows in d.light_groups:
-        gx = (px + 0.5 * ax[u]) / spacing
-        gy = (py + 0.5 * ay[u]) / spacing
-        gx = np.where(gx < 0.0, 0.0, np.where(gx > top, top, gx))
-        gy = np.where(gy < 0.0, 0.0, np.where(gy > top, top, gy))
-        ix, iy = gx.astype(np.int64), gy.astype(np.int64)
-        fx = gx - ix
-        fy = gy - iy
-        fx0 = 1 - fx
-        k = base + ix * cols + iy
-        low = lattice[k] * fx0 + lattice[k + cols] * fx
-        high = lattice[k + 1] * fx0 + lattice[k + cols + 1] * fx
-        value = np.where(flat, level, level + variation * (low * (1 - fy) + high * fy))
-        for r in rows:
-            vals[r] = value
+    gx = (px + 0.5 * ax[st.l_axis]) / spacing
+    gy = (py + 0.5 * ay[st.l_axis]) / spacing
+    gx = np.where(gx < 0.0, 0.0, np.where(gx > top, top, gx))
+    gy = np.where(gy < 0.0, 0.0, np.where(gy > top, top, gy))
+    ix, iy = gx.astype(np.int64), gy.astype(np.int64)
+    fx = gx - ix
+    fy = gy - iy
+    fx0 = 1 - fx
+    k = base + ix * cols + iy
+    low = lattice[k] * fx0 + lattice[k + cols] * fx
+    high = lattice[k + 1] * fx0 + lattice[k + cols + 1] * fx
+    value = np.where(flat, level, level + variation * (low * (1 - fy) + high * fy))
+    for g, (_, rows) in enumerate(d.light_groups):
+        vals[rows] = value[g]
 
 
-def _shade(d, lay: Lanes, xs, ys, px, py, cones, vals) -> None:
-    """Lamp light where some light row of a cone sees the box and no other robot crosses the sight line."""
-    box_light = lay.box_light
-    for q, (seen, tb, qx, qy) in cones.items():
-        lit = np.zeros(len(px), dtype=bool)
-        for s in seen.values():
-            lit |= s
-        if not lit.any():
-            continue
-        sx = qx - px
-        sy = qy - py
-        length2 = sx * sx + sy * sy
-        length2 = np.where(1e-300 > length2, 1e-300, length2)
-        near = (np.sqrt(length2) + 0.5) * (1.0 + BOUND_SLACK) + BOUND_SLACK
-        near2 = near * near
-        shaded = np.zeros(len(px), dtype=bool)
-        asks = np.flatnonzero(lit[lay.pair_q])  # only lit sight lines are tested
-        if len(asks):
-            pq, pj = lay.pair_q[asks], lay.pair_j[asks]
-            cx = xs[pj] - px[pq]
-            cy = ys[pj] - py[pq]
-            close = ~(cx * cx + cy * cy > near2[pq])
-            s = (cx * sx[pq] + cy * sy[pq]) / length2[pq]
-            s = np.where(s < 0.0, 0.0, np.where(s > 1.0, 1.0, s))
-            mx = cx - s * sx[pq]
-            my = cy - s * sy[pq]
-            blocks = close & (mx * mx + my * my < 0.25)
-            shaded[pq[blocks]] = True
-        rows = {r: rng for r, rng, obst in d.box_cones[q][6] if not obst}
-        for r, s in seen.items():
-            add = s & ~shaded
-            vals[r] = np.where(add, vals[r] + box_light * _prox(tb, rows[r]), vals[r])
+def _shade(d, lay: Lanes, xs, ys, px_all, py_all, light, vals) -> None:
+    """Lamp light where some light row of a cone sees the box and no other robot crosses the sight line.
+
+    Only lit (cone, robot) sight lines are tested, against their robot's pairs (its others in
+    index order); all cones' lines are one pass.
+    """
+    sub, seen, tb, qx, qy = light
+    if not seen:
+        return
+    cones = [q for q, _ in seen]
+    lit = np.zeros((len(seen), len(sub)), dtype=bool)
+    for i, (_, rows) in enumerate(seen):
+        for s in rows.values():
+            lit[i] |= s
+    li, si = np.nonzero(lit)
+    if not len(li):
+        return
+    ci = np.array(cones, dtype=np.int64)[li]
+    qi = sub[si]
+    px, py = px_all[qi], py_all[qi]
+    sx = qx[ci, si] - px
+    sy = qy[ci, si] - py
+    length2 = sx * sx + sy * sy
+    length2 = np.where(1e-300 > length2, 1e-300, length2)
+    near = (np.sqrt(length2) + 0.5) * (1.0 + BOUND_SLACK) + BOUND_SLACK
+    near2 = near * near
+    shaded = np.zeros(len(li), dtype=bool)
+    start, stop = lay.pair_start[qi], lay.pair_start[qi + 1]
+    counts = stop - start
+    n_p = int(counts.sum())
+    if n_p:
+        line = np.repeat(np.arange(len(li)), counts)  # each tested pair's sight line
+        pj = lay.pair_j[np.arange(n_p) - np.repeat(np.cumsum(counts) - counts - start, counts)]
+        cx = xs[pj] - px[line]
+        cy = ys[pj] - py[line]
+        close = ~(cx * cx + cy * cy > near2[line])
+        sxl, syl = sx[line], sy[line]
+        s = (cx * sxl + cy * syl) / length2[line]
+        s = np.where(s < 0.0, 0.0, np.where(s > 1.0, 1.0, s))
+        mx = cx - s * sxl
+        my = cy - s * syl
+        shaded[line[close & (mx * mx + my * my < 0.25)]] = True
+    box_light = lay.box_light[qi]
+    tbl = tb[ci, si]
+    for i, (q, rows) in enumerate(seen):
+        mine = li == i
+        ranges = {r: rng for r, rng, obst in d.box_cones[q][6] if not obst}
+        for r, s in rows.items():
+            add = np.flatnonzero(mine & s[si] & ~shaded)
+            cols = qi[add]
+            vals[r, cols] = vals[r, cols] + box_light[add] * _prox(tbl[add], ranges[r])
 
 
 def _switches(d, lay: Lanes, truths, h, forward, vals) -> None:
     """Switch rows: pushed backward (back switches), else a contact inside the cone."""
     n_q = len(h)
-    rows = []  # (batch robot, nx, ny): a small world's contacts are Python rows already
-    base = lay.base.tolist()
-    for k, tr in enumerate(truths):
-        b = base[k]
-        rows += [(r + b, x, y) for r, x, y in tr.contacts.rows]
+    rows = [tr.contacts.rows for tr in truths]  # a small world's contacts are Python rows already
+    counts = [len(r) for r in rows]
+    n_c = sum(counts)
     c_q = c_nx = c_ny = np.zeros(0)
-    if rows:
-        c_q = lay.where[np.array([r for r, _, _ in rows], dtype=np.int64)]
+    if n_c:
+        flat = np.fromiter(chain.from_iterable(chain.from_iterable(rows)), dtype=np.float64, count=3 * n_c)
+        flat = flat.reshape(n_c, 3)  # (robot, nx, ny): a robot number is exact as a float
+        c_q = lay.where[flat[:, 0].astype(np.int64) + np.repeat(lay.base[:-1], counts)]
         mine = c_q >= 0
-        c_q = c_q[mine]
-        c_nx = np.array([x for _, x, _ in rows], dtype=np.float64)[mine]
-        c_ny = np.array([y for _, _, y in rows], dtype=np.float64)[mine]
+        c_q, c_nx, c_ny = c_q[mine], flat[mine, 1], flat[mine, 2]
     cmd = None
     for k, o, back, threshold, c_h in d.switches:
         hit = np.zeros(n_q, dtype=bool)
