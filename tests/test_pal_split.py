@@ -5,8 +5,9 @@ file, so what is checked is what a builder burns and wires.  Random
 netlists too large for one chip are checked exhaustively (every source
 combination) and on random sequences from power-up by the fuse-level
 simulator; berkeley-abc's proof (skipped when abc is absent) must agree with
-exhaustive simulation on one-fuse mutants, and must catch a mutant of the
-committed subsumption set.
+exhaustive simulation on one-fuse mutants (a mutant that closes a
+combinational loop through the pins is refused by both), and must catch a
+mutant of the committed subsumption set.
 """
 
 from __future__ import annotations
@@ -101,15 +102,14 @@ def _mutants(board: BoardChips, rng: np.random.Generator, n: int):
 
 @pytest.mark.slow
 @needs_abc
-@pytest.mark.xfail(reason=(
-    "open bugs found by this property: a one-fuse mutant can make a combinational loop through the "
-    "board's pins, which abc cannot read (prove() answers None, not a verdict), and another makes "
-    "chipsim.evaluate fail building its column array (ValueError, inhomogeneous lanes)"), strict=False)
-@SETTINGS
+@settings(SETTINGS, max_examples=20)  # 60 mutants, about 40 s on the 2-core VM
 @given(nl=too_big())
 def test_abc_proof_agrees_with_exhaustive_simulation_on_mutants(tmp_path_factory, nl):
+    """A mutant whose fuses close a combinational loop through the pins is a failure on both sides
+    (tests/test_pal_board_faults.py holds the loop finder against abc's own reader)."""
     result = export_split(nl, "GAL16V8", limits=(8,))
     board = read_chips(load_board(write_set(result, tmp_path_factory.mktemp("set"))))
+    assert board.loop is None and exhaustive(board, nl) is None
     assert prove(board, nl).equivalent is True
     for mutant in _mutants(board, np.random.default_rng(len(nl.cells)), 3):
         differs = exhaustive(mutant, nl) is not None

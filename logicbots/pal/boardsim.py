@@ -5,9 +5,12 @@ together, joined as the board netlist says, compute all of it.  This reads
 each ``.jed`` into the fuse-level simulator (:class:`~.chipsim.Chip`, which
 knows nothing of the fitter) and settles the wires between the chips: every
 chip is evaluated on the present wire values, the wires driven by chip pins
-take the new pin values, until nothing changes (the wires between chips
-form no loop, so this ends; a board that keeps changing is reported as
-unsettled lanes).
+take the new pin values, until nothing changes.  The exporter's wires
+between chips form no loop, so this ends; a wrong fuse can make a
+combinational loop through the pins (:mod:`.boardloop`), found when the
+chips are read (:attr:`BoardChips.loop`), and then no lane is settled,
+whatever the iteration reached: a loop has no one value.  A board that
+keeps changing is reported as unsettled lanes too.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import numpy as np
 
 from ..errors import JedecError, SourceLoc
 from .board import BoardSpec
+from .boardloop import Loop, find_loop
 from .chipsim import Chip
 from .devices import DEVICES
 from .jedec import load_jedec
@@ -48,19 +52,23 @@ class BoardChips:
                 self.inputs[p.chip].append((p.pin, net.name))
             if net.driver is not None:
                 self.driven[net.driver.chip].append((net.driver.pin, net.name))
+        #: A combinational loop through the chips' pins and the board's wires (None: there is none).
+        self.loop: Loop | None = find_loop(chips, spec.nets, [c.ref for c in spec.chips])
 
     def powerup(self, lanes: int) -> tuple[dict[int, np.ndarray], ...]:
         return tuple(c.powerup(lanes) for c in self.chips)
 
     def evaluate(self, sources: dict[str, np.ndarray], q: tuple[dict[int, np.ndarray], ...]) -> BoardTick:
         """The board for wire values ``sources`` (thresholder and random bits, by name) and contents ``q``."""
-        lanes = len(next(iter(sources.values()))) if sources else (len(next(iter(q[0].values()))) if q and q[0] else 1)
+        # Every chip answers for every lane, even one that reads no wire and holds no register (a chip
+        # of constants): its wires are then as many lanes as the rest.
+        lanes = max((np.size(v) for v in (*sources.values(), *(x for qk in q for x in qk.values()))), default=1)
         zeros = np.zeros(lanes, dtype=bool)
-        wires = {k: np.asarray(v, dtype=bool) for k, v in sources.items()}
+        wires = {k: np.broadcast_to(np.asarray(v, dtype=bool), (lanes,)) for k, v in sources.items()}
         ticks = []
         changed = np.zeros(lanes, dtype=bool)
         for _ in range(len(self.spec.nets) + 2):
-            ticks = [chip.evaluate({pin: wires.get(w, zeros) for pin, w in self.inputs[k]}, q[k])
+            ticks = [chip.evaluate({pin: wires.get(w, zeros) for pin, w in self.inputs[k]}, q[k], lanes)
                      for k, chip in enumerate(self.chips)]
             changed = np.zeros(lanes, dtype=bool)
             for k, pins in enumerate(self.driven):
@@ -70,7 +78,7 @@ class BoardChips:
                     wires[w] = new
             if not changed.any():
                 break
-        settled = ~changed
+        settled = ~changed & (self.loop is None)
         for t in ticks:
             settled = settled & t.settled
         outputs, driven = {}, {}

@@ -14,6 +14,11 @@ wires.  The proof, by size:
 With registers, seeded random input sequences from power-up, outputs
 compared every tick with the compiled evaluator, are a second opinion in
 both cases, never the proof.
+
+Before either: a combinational loop through the chips' pins
+(:mod:`.boardloop`, which a wrong fuse can make) is a failure of its own,
+named pin by pin: the chips then do not compute the netlist, and neither
+enumeration nor abc is asked.
 """
 
 from __future__ import annotations
@@ -55,6 +60,8 @@ def verify_board(spec: BoardSpec, netlist: Netlist, seed: int = 0, lanes: int = 
         raise LogicbotsError(f"--seed must be >= 0, got {seed}")
     check_board(spec, netlist)
     board = read_chips(spec)
+    if board.loop is not None:
+        return Verdict(False, 0, _loop_message(board, netlist))
     n_sources = len(netlist.inputs) + len(netlist.rand_nets) + len(netlist.dff_nets)
     if n_sources <= EXHAUSTIVE_SOURCES:
         bad = exhaustive(board, netlist)
@@ -82,8 +89,14 @@ def verify_board(spec: BoardSpec, netlist: Netlist, seed: int = 0, lanes: int = 
     return Verdict(True, checked, f"{len(spec.chips)} chips: {proof}")
 
 
+def _loop_message(board: BoardChips, netlist: Netlist) -> str:
+    return f"the chips do not compute '{netlist.name}': {board.loop}"
+
+
 def exhaustive(board: BoardChips, netlist: Netlist) -> str | None:
-    """Every source combination, one step; the first disagreement, or None."""
+    """Every source combination, one step; the first disagreement (a loop through the pins first), or None."""
+    if board.loop is not None:
+        return _loop_message(board, netlist)
     tt = truth_table(netlist)
     cols = tt.columns()
     regs = {name: (p, inv) for name, p, inv in board.spec.registers}
@@ -121,7 +134,9 @@ def exhaustive(board: BoardChips, netlist: Netlist) -> str | None:
 
 
 def sequences(board: BoardChips, netlist: Netlist, seed: int, lanes: int, ticks: int) -> str | None:
-    """Seeded random inputs from power-up, outputs compared every tick; the first disagreement, or None."""
+    """Seeded random inputs from power-up, outputs compared every tick; the first disagreement (a loop first), or None."""
+    if board.loop is not None:
+        return _loop_message(board, netlist)
     q = board.powerup(lanes)
     for t, sources, want in random_ticks(netlist, seed, lanes, ticks):
         tick = board.evaluate(sources, q)

@@ -24,7 +24,10 @@ Cell behaviour (Q = register content; Q = 0 after power-up):
 
 Feedback through combinational outputs is settled by iteration (an
 oscillating fuse map is reported as unsettled lanes); a map whose array
-reads no combinational output is evaluated in one pass.
+reads no combinational output is evaluated in one pass.  A map whose
+feedback makes a combinational loop (a cell reading, through the array,
+a pin that depends on that cell: :attr:`Chip.loop`) has no one value
+there, so no lane of it is reported settled, wherever the iteration got.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ import numpy as np
 
 from ..errors import JedecError
 from ..sim.compiled import ALL_ONES, pack, unpack
+from .boardloop import Loop, find_loop
 from .devices import (
     G16_AC0,
     G16_AC1,
@@ -104,6 +108,7 @@ class Chip:
         # Only a combinational output read back by a row that can be TRUE (enabled, never x & /x)
         # can change on a second pass.
         live = self.row_enabled & ~(self.connected[:, 0::2] & self.connected[:, 1::2]).any(axis=1)
+        self._live = live
         loops = [self.cols[c.pin] + d for c in self.cells if c.kind == "comb" and c.pin in self.cols for d in (0, 1)]
         self.feedback = bool(self.connected[live][:, loops].any())
         # Per row, the columns it reads as packed words' mask (rows x columns x 1), for many lanes.
@@ -130,6 +135,8 @@ class Chip:
         looped = [(j, cell_of[p]) for j, p in enumerate(self._col_pins) if p in cell_of]
         self._looped_cols = np.array([j for j, _ in looped], dtype=np.intp)
         self._looped_cells = np.array([k for _, k in looped], dtype=np.intp)
+        #: A combinational loop through this chip's own pins (None: there is none).
+        self.loop: Loop | None = find_loop((self,))
 
     def _decode(self, pin: int) -> CellConfig:
         dev, f = self.device, self.fuses
@@ -175,22 +182,55 @@ class Chip:
         """The decoded configuration of the cell driving ``pin``."""
         return self.cells[self.device.cell_pins.index(pin)]
 
-    def evaluate(self, inputs: dict[int, np.ndarray], q: dict[int, np.ndarray]) -> Tick:
+    def combinational_reads(self) -> dict[int, frozenset[int]]:
+        """Each cell pin the array drives → the pins it reads with no clock between.
+
+        Why: joined through a board's wires these are a dependency graph, and
+        a cycle in it is a combinational loop (:mod:`.boardloop`).  A
+        combinational cell reads the pins of its product rows and its enable
+        row; a register only through its enable row (its product rows are
+        clocked into Q); an input cell reads nothing.  A registered pin's
+        column is /Q, not the pin, so no row reads that pin; a row that
+        cannot be TRUE (disabled, or x and /x) reads nothing.  These are the
+        rows the fuse-level BLIF (:mod:`.fuseblif`) writes, so a loop here
+        is the loop abc would refuse to read.
+        """
+        regs = set(self.registered_pins)
+        col_pins = [(p, c) for p, c in self.cols.items() if p not in regs]
+        reads = {}
+        for cell in self.cells:
+            if cell.kind == "input":
+                continue
+            rows = [*([] if cell.enable_row is None else [cell.enable_row]), *(cell.rows if cell.kind == "comb" else ())]
+            links = self.connected[[r for r in rows if self._live[r]]]
+            reads[cell.pin] = frozenset(p for p, c in col_pins if links[:, c : c + 2].any())
+        return reads
+
+    def evaluate(self, inputs: dict[int, np.ndarray], q: dict[int, np.ndarray], lanes: int | None = None) -> Tick:
         """Pins and next register state for external pin values ``inputs`` and contents ``q``.
 
         ``inputs`` maps pin → bool array (lanes); an output pin that is not
         driven reads its ``inputs`` entry (0 if none).  /OE (pin 11 on a
         registered GAL16V8) is taken from ``inputs`` too, low when absent.  A
         register missing from ``q`` holds 0 (its power-up content).
+
+        ``lanes`` defaults to the longest array given (1 when none is: a
+        chip with no input pin and no register computes one value).  Give
+        it when the chip is one of several evaluated together: a chip that
+        reads no pin must still answer for every lane, or its pins' wires
+        are one lane beside the other chips' many.  An array of one lane
+        stands for every lane.
         """
         arrays = [*inputs.values(), *q.values()]
-        lanes = len(arrays[0]) if arrays else 1
+        if lanes is None:
+            lanes = max((np.size(a) for a in arrays), default=1)
         zeros = np.zeros(lanes, dtype=bool)
-        pins = {p: np.asarray(v, dtype=bool) for p, v in inputs.items()}
+        pins = {p: np.broadcast_to(np.asarray(v, dtype=bool), (lanes,)) for p, v in inputs.items()}
         oe = None
         if self.device is GAL16V8 and self.mode == "registered":
             oe = ~pins.get(self.device.oe_pin, zeros)
-        q = {p: q.get(p, zeros) for p in self.registered_pins}
+        q = {p: np.broadcast_to(np.asarray(q[p], dtype=bool), (lanes,)) if p in q else zeros
+             for p in self.registered_pins}
         feedback_q = {p: ~q[p] for p in self.registered_pins}  # /Q on both GALs
         external = np.stack([pins.get(p, zeros) for p in self._pins])
         held = np.zeros((len(self.cells), lanes), dtype=bool)  # Q of each register cell
@@ -229,7 +269,8 @@ class Chip:
                 next_q[self._pins[k]] = ~s if self.cells[k].xor else s  # so that pin = /Q = sum when XOR = 1
             else:
                 next_q[self._pins[k]] = (s | rows[G22_SP_ROW]) & ~rows[G22_AR_ROW]
-        return Tick(dict(zip(self._pins, now)), dict(zip(self._pins, enable)), next_q, ~changed)
+        return Tick(dict(zip(self._pins, now)), dict(zip(self._pins, enable)), next_q,
+                    ~changed & (self.loop is None))
 
     def _columns(self, read: np.ndarray, now: np.ndarray | None) -> np.ndarray:
         """(columns, lanes): each column pin's value and its complement.

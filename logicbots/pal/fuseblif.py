@@ -12,6 +12,10 @@ the initial states) with registers.  Both models carry an extra output
 wire or a motor in the board model, constant 1 in the netlist's, so a pin
 that would float in some reachable state is a mismatch too.
 
+A board with a combinational loop through its pins (a wrong fuse can
+make one: :mod:`.boardloop`) is not equivalent, and abc is not asked: it
+refuses to read a looped network, and the loop is the finding.
+
 Register contents power up 0, as in the simulator; a 16V8's registered pin
 is /Q (its /OE pin tied low by the board), a 22V10's Q or /Q by S0, and
 feedback is /Q on both.
@@ -34,6 +38,8 @@ from .chipsim import Chip
 from .devices import G22_AR_ROW, G22_SP_ROW, GAL16V8
 
 ENABLES = "chip_enables"
+#: The "command" of a proof refused before abc: the chips' pins make a combinational loop.
+LOOP_CHECK = "combinational loop check (abc not run)"
 #: Seconds abc may take for one proof before we call it undecided.
 ABC_TIMEOUT = 900
 
@@ -176,7 +182,11 @@ def reference_blif(netlist: Netlist) -> str:
 
 @dataclass(frozen=True)
 class Proof:
-    """abc's answer: equivalent, not, or undecided, with the command and its time."""
+    """abc's answer: equivalent, not, or undecided, with the command and its time.
+
+    For a board with a combinational loop, ``equivalent`` is False, ``command``
+    names the loop check (abc is not run) and ``output`` is the loop.
+    """
 
     equivalent: bool | None
     command: str
@@ -194,6 +204,8 @@ def prove(board: BoardChips, netlist: Netlist) -> Proof:
     import time
 
     abc = abc_binary()
+    if board.loop is not None:
+        return Proof(False, LOOP_CHECK, 0.0, str(board.loop))
     if abc is None:
         raise LogicbotsError("berkeley-abc is not installed: the chip set cannot be proved (apt install berkeley-abc)")
     with tempfile.TemporaryDirectory(prefix="logicbots-proof-") as tmp:

@@ -42,6 +42,7 @@ from ..errors import JedecError, LogicbotsError, SourceLoc
 from ..ir import Netlist
 from ..sim.compiled import Evaluator
 from .board import BoardSpec, is_board_file, load_board
+from .boardloop import Loop
 from .boardsim import BoardChips, read_chips
 from .boardverify import check_board
 from .chipsim import Chip
@@ -163,7 +164,9 @@ def load_chips(paths: Sequence[str | os.PathLike], netlist: Netlist) -> ChipSet:
     with one clear error (a :class:`LogicbotsError`): a file that does not
     read as JEDEC or as a board file, a fuse map of another device, files
     made for another netlist, a signal with no pin (an output the chips do
-    not carry included), a pin its cell cannot carry, chips no board joins.
+    not carry included), a pin its cell cannot carry, chips no board joins,
+    and fuses that make a combinational loop through the pins (no one value
+    to simulate: real chips latch or oscillate on it).
     """
     if not paths:
         raise ValueError("no chip files")
@@ -187,13 +190,22 @@ def load_chips(paths: Sequence[str | os.PathLike], netlist: Netlist) -> ChipSet:
             f"'{netlist.name}': give the chip made for this netlist (export-pal {netlist.name})",
             note or SourceLoc(path, 1),
         )
+    _refuse_loop(programmed.chip.loop, path)
     return ChipSet(netlist, OneChip(path, programmed.chip, pins, netlist))
 
 
 def _board_chips(spec: BoardSpec, netlist: Netlist) -> ChipSet:
     """A split set as ``verify-jedec`` reads one: the board held against the netlist, each chip from its file."""
     check_board(spec, netlist)
-    return ChipSet(netlist, BoardPart(spec, read_chips(spec)))
+    board = read_chips(spec)
+    _refuse_loop(board.loop, spec.path)
+    return ChipSet(netlist, BoardPart(spec, board))
+
+
+def _refuse_loop(loop: Loop | None, path: str) -> None:
+    if loop is not None:
+        raise JedecError(f"the fuses make a {loop}: such a loop has no one value (real chips latch or "
+                         "oscillate on it), so it cannot be simulated", SourceLoc(path, 1))
 
 
 def _board_of(paths: list[str]) -> str:

@@ -11,7 +11,9 @@ mismatch.  The pin of each signal comes from the file's ``N PIN`` notes
 (written by ``export-pal``), from ``pins`` (``--pins``), or, for a file
 with no notes (GALasm's own ``.jed``), from the netlist's ``pal`` line.
 
-Checks, after the pins: (1) every combination of inputs, random bits and register states —
+Checks, after the pins: (0) a combinational loop through the chip's own
+pins (:attr:`~.chipsim.Chip.loop`, which a wrong fuse can make) is a
+mismatch of its own, named pin by pin; (1) every combination of inputs, random bits and register states —
 each output pin is driven and equals the netlist output, and each register
 pin after the clock equals the netlist's next state; (2) registered designs:
 seeded random input sequences from power-up, outputs compared every tick.
@@ -159,6 +161,8 @@ def verify(
         raise LogicbotsError(f"--seed must be >= 0, got {seed}")
     programmed = program(jed, netlist, pins, device)
     chip, tt, pm = programmed.chip, programmed.table, programmed.pins
+    if chip.loop is not None:
+        return Verdict(False, 0, f"the chip does not compute '{netlist.name}': {chip.loop}")
     cols = tt.columns()
     checked = 0
     for start in range(0, tt.n_rows, CHUNK):
