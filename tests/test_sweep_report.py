@@ -65,7 +65,7 @@ def with_failures(failures, trials: int = 15, steps: int = 400) -> dict:
 
 def report_of(path: Path, **kw) -> rep.Report:
     spec, rows = load_results(path)
-    return build_report(str(path), spec, rows, **kw)
+    return build_report(str(path), spec, rows, made_by=rep.load_provenance(path), **kw)
 
 
 # ---- Spearman ----------------------------------------------------------------------------------

@@ -186,3 +186,22 @@ def test_the_same_sweep_resumes_from_another_working_folder(tmp_path, capsys, mo
     capsys.readouterr()
     assert main(["sweep", "../spec.yaml", "-o", "../r.sqlite", "--resume", "--workers", "1"]) == 0
     assert "3 trials (1 run now" in capsys.readouterr().err
+
+
+def test_a_results_file_records_its_versions_and_refuses_to_resume_under_another_physics(spec_file, tmp_path, capsys):
+    import json
+    import sqlite3
+
+    from logicbots.provenance import provenance
+
+    out = tmp_path / "r.sqlite"
+    assert main(["sweep", str(spec_file), "-o", str(out), "--workers", "1"]) == 0
+    db = sqlite3.connect(out)
+    recorded = json.loads(db.execute("SELECT value FROM meta WHERE key = 'provenance'").fetchone()[0])
+    assert recorded["pymunk"] == provenance()["pymunk"] and recorded["chipmunk"] == provenance()["chipmunk"]
+    with db:
+        db.execute("UPDATE meta SET value = ? WHERE key = 'provenance'", (json.dumps(recorded | {"pymunk": "7.3.1"}),))
+    db.close()
+    capsys.readouterr()
+    assert main(["sweep", str(spec_file), "-o", str(out), "--resume", "--workers", "1"]) == 1
+    assert f"pymunk 7.3.1 -> {provenance()['pymunk']}" in capsys.readouterr().err

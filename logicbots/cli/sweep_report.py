@@ -25,6 +25,7 @@ from ..sweep.report import (
     MAX_RESAMPLES,
     build_report,
     json_report,
+    load_provenance,
     load_results,
     report_files,
     text_report,
@@ -68,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
     if args.output is not None:
         check_folder(args.output, (), [args.results])
     spec, rows = load_results(args.results)
-    report = build_report(args.results, spec, rows, args.bootstrap, args.bootstrap_seed)
+    report = build_report(args.results, spec, rows, args.bootstrap, args.bootstrap_seed,
+                          made_by=load_provenance(args.results))
     written: list[str] = []
     if args.output is not None:
         check_folder(args.output, report_files(report), [args.results])

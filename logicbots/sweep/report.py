@@ -56,7 +56,7 @@ from ..provenance import describe, provenance
 from .heatmaps import Panel, plot_heatmaps
 from .paper import PAPER_TRIALS, PaperTables, paper_tables
 from .stats import bootstrap_spearman, percentile_interval, spearman
-from .store import read_rows, stored_spec
+from .store import read_rows, stored_provenance, stored_spec
 from .summary import cells as cell_summary
 
 #: The axis of a table's rows and of its columns; any other axis makes a table per value.
@@ -128,10 +128,12 @@ class Report:
     suffixes: tuple[str, ...]
     #: the code versions that recorded the trials
     versions: tuple[str, ...]
+    #: the versions that started the results file (None: a file from before they were recorded)
+    provenance: dict | None = None
 
 
 def load_results(path: str | os.PathLike) -> tuple[dict, list[dict]]:
-    """A results file's spec and rows (refused, in one line, when it is not one)."""
+    """A results file's spec and rows (refused, in one line, when it is not one); its versions: :func:`load_provenance`."""
     name = os.fspath(path)
     if not os.path.isfile(name):
         raise LogicbotsError(f"cannot read {name}: no such file")
@@ -146,9 +148,21 @@ def load_results(path: str | os.PathLike) -> tuple[dict, list[dict]]:
     return spec, read_rows(name)
 
 
+def load_provenance(path: str | os.PathLike) -> dict | None:
+    """The versions that started a results file :func:`load_results` has read (None: not recorded)."""
+    db = sqlite3.connect(os.fspath(path))
+    try:
+        return stored_provenance(db)
+    finally:
+        db.close()
+
+
 def build_report(source: str, spec: dict, rows: list[dict], resamples: int = DEFAULT_RESAMPLES, seed: int = 0,
-                 paper: PaperTables | None = None) -> Report:
-    """Our tables from a results file's ``spec`` and ``rows``, compared with ``paper`` (default: the paper's)."""
+                 paper: PaperTables | None = None, made_by: dict | None = None) -> Report:
+    """Our tables from a results file's ``spec`` and ``rows``, compared with ``paper`` (default: the paper's).
+
+    ``made_by``: the versions that ran the trials (:func:`load_provenance`), which the markdown page names.
+    """
     if not 0 <= resamples <= MAX_RESAMPLES:
         raise LogicbotsError(f"--bootstrap must be 0 to {MAX_RESAMPLES:,}, got {resamples:,}")
     if not rows:
@@ -176,7 +190,7 @@ def build_report(source: str, spec: dict, rows: list[dict], resamples: int = DEF
         agreement = _agreement(cells, paper, resamples, seed, rng) if ROW_AXIS in axes else None
         tables.append(Table(group, qualities, robots, cells, agreement))
     return Report(source, spec, len(rows), tuple(tables), paper, _suffixes([t.group for t in tables]),
-                  tuple(sorted({r["code_version"] for r in rows})))
+                  tuple(sorted({r["code_version"] for r in rows})), made_by)
 
 
 def _agreement(cells: dict, paper: PaperTables, resamples: int, seed: int, rng: np.random.Generator) -> Agreement:
@@ -364,7 +378,8 @@ def markdown_report(report: Report) -> str:
         "below ours (their median is given), so the percentile interval is biased low and near rho = 1 may lie "
         "wholly below it; its width is the trial-to-trial spread. "
         "The heat maps colour both panels on one scale; grey: N/A, not run, or no such cell in the paper.\n\n"
-        f"Report made by {describe(provenance())}.\n")
+        + (f"Trials run by {describe(report.provenance)}.\n" if report.provenance else "")
+        + f"Report made by {describe(provenance())}.\n")
     return "".join(out)
 
 
@@ -444,8 +459,8 @@ def json_report(report: Report, files: Sequence[str] = ()) -> dict:
                 "resamples": a.resamples, "seed": a.seed, "undefined_resamples": a.undefined},
         })
     return {"results": report.source, "trials": report.trials, "spec": report.spec, "tables": tables,
-            "files": list(files)}
+            "provenance": report.provenance, "files": list(files)}
 
 
 __all__ = ["Agreement", "Cell", "DEFAULT_RESAMPLES", "MAX_RESAMPLES", "PAGE", "Report", "Table", "build_report",
-           "json_report", "load_results", "markdown_report", "report_files", "text_report", "write_report"]
+           "json_report", "load_provenance", "load_results", "markdown_report", "report_files", "text_report", "write_report"]

@@ -32,6 +32,7 @@ from contextlib import contextmanager
 from typing import Any, Iterable, Iterator, Sequence
 
 from ..errors import LogicbotsError
+from ..provenance import provenance
 from .grid import Job
 
 #: Bumped when the tables change shape; a store of another format is refused.
@@ -152,6 +153,7 @@ def _create(db: sqlite3.Connection, spec: dict, axes: Sequence[str], files: dict
             ("spec", json.dumps(spec)),  # in the spec's order: its axes' order is the grid's
             ("files", json.dumps(files)),
             ("started", time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())),
+            ("provenance", json.dumps(provenance())),  # the versions a trial's numbers depend on
         ])
 
 
@@ -166,13 +168,30 @@ def stored_spec(db: sqlite3.Connection, name: str) -> dict:
     return json.loads(meta["spec"])
 
 
+#: Versions whose change changes trials (logicbots.provenance): a resumed sweep must run under the same.
+PHYSICS = ("pymunk", "chipmunk")
+
+
+def stored_provenance(db: sqlite3.Connection) -> dict | None:
+    """The versions that started a results file (None: a file from before they were recorded)."""
+    row = db.execute("SELECT value FROM meta WHERE key = 'provenance'").fetchone()
+    return json.loads(row[0]) if row else None
+
+
 def _check_existing(db: sqlite3.Connection, name: str, spec: dict) -> None:
-    """Refuse to continue a file another spec made, naming each difference."""
+    """Refuse to continue a file another spec, or another physics library, made, naming each difference."""
     old = stored_spec(db, name)
     changes = spec_changes(old, spec)
     if changes:
         raise LogicbotsError(f"{name} was made by another spec; --resume continues only the same sweep: "
                              + "; ".join(changes))
+    recorded = stored_provenance(db)
+    if recorded is not None:
+        running = provenance()
+        other = [f"{k} {recorded.get(k)} -> {running.get(k)}" for k in PHYSICS if recorded.get(k) != running.get(k)]
+        if other:
+            raise LogicbotsError(f"{name} was started under another physics library; resuming would mix trials "
+                                 f"that are not comparable: {'; '.join(other)}")
 
 
 def spec_changes(old: dict, new: dict, prefix: str = "") -> list[str]:
@@ -206,4 +225,5 @@ def without(rows: Iterable[dict], *columns: str) -> list[dict]:
     return [{k: v for k, v in r.items() if k not in columns} for r in rows]
 
 
-__all__ = ["FORMAT", "Store", "open_store", "read_rows", "spec_changes", "stored_spec", "without"]
+__all__ = ["FORMAT", "PHYSICS", "Store", "open_store", "read_rows", "spec_changes", "stored_provenance", "stored_spec",
+           "without"]
