@@ -6,9 +6,8 @@ from logicbots.bench import batch, suite
 
 
 def test_batch_section_rows_and_checks(monkeypatch):
-    monkeypatch.setattr(batch, "POPULATIONS", (5, 9))
     monkeypatch.setattr(batch, "FLOOR_ROBOTS", (5, 40))
-    monkeypatch.setattr(batch, "QUICK_TRIALS", (2, 30))
+    monkeypatch.setattr(batch, "QUICK_TRIALS", (150, 30))  # 9 trials of the paper grid, 30 steps
     monkeypatch.setattr(batch, "SHARED_ROBOTS", 5)
     section = batch.batch_section(quick=True)
     assert section["not_run"] == []

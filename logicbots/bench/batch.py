@@ -5,11 +5,12 @@ worlds, and a small world's tick is mostly per-call overhead; this section
 shows, in one run, what batching (``logicbots.batched``) buys and how far
 each kind of tick sits above a bare ``space.step`` of the same scene.
 
-* Trials: the same jobs (``avoid_goal_find``, 5-19 robots, seeded) run one
-  at a time with ``run_trial`` and together with ``run_trials_batched``;
-  the results are compared (they must be equal) and the robot-ticks/s give
-  the projected wall time of 8×10⁶ robot-ticks (the paper's grid) on two
-  processes.
+* Trials: the same jobs — a slice of the built-in ``paper-tables`` sweep
+  (``aln_box_pushing.net``, qualities 32-22, 5-19 robots, an ALN arbiter
+  per trial) — run one at a time with ``run_trial`` and together with
+  ``run_trials_batched``; the results are compared (they must be equal)
+  and the robot-ticks/s give the projected time of the whole grid's
+  robot-ticks (10⁷ with base seed 0) on two processes.
 * Floor: whole ticks (sense, logic, drive, physics) over a bare
   ``space.step`` of the same bodies and joints, at 5, 1,000 and 10,000
   robots alone, and for 5-robot arenas in a batch of 100.
@@ -28,8 +29,9 @@ import pymunk
 from ..batched import run_trials_batched
 from ..errors import LogicbotsError
 from ..experiment import run_trial
-from ..resources import resolve_netlist
+from ..resources import resolve_spec
 from ..run import Simulation
+from ..sweep.spec import load_spec
 from ..world.batch import BatchWorld
 from ..world.constants import CAT_BOX, CAT_ROBOT, CAT_WALL
 from ..world.world import World
@@ -39,24 +41,23 @@ from .timing import clock, ticks_per_second
 from .world import bench_scenario
 
 TITLE = "Batch: trials batched vs one at a time; whole tick vs bare space.step (the physics floor)"
-POPULATIONS = (5, 7, 9, 11, 13, 15, 17, 19)
-#: The paper's grid in robot-ticks (1,320 trials of 5-19 robots, most ending before the 1,000-step limit).
-PAPER_ROBOT_TICKS = 8e6
+#: The paper's grid in robot-ticks: ``logicbots sweep paper-tables`` with base seed 0 ran 9,999,950.
+PAPER_ROBOT_TICKS = 1e7
 FLOOR_ROBOTS = (5, 1_000, 10_000)
-#: (trials per population, step limit) of the trial rows, quick and full (full: the paper grid's 15 trials per cell, one quality).
-QUICK_TRIALS, FULL_TRIALS = (4, 100), (15, 1000)
+#: (every k-th job of the paper-tables grid, step limit) of the trial rows, quick and full (full: 330 trials, 1,000 steps).
+QUICK_TRIALS, FULL_TRIALS = (60, 100), (4, 1000)
 #: Arenas of the shared-Space check: the paper's largest population (9 robots stayed identical for 400 ticks here).
 SHARED_ROBOTS = 19
 
 
-def _jobs(trials: int, steps: int) -> list[dict]:
-    path = str(resolve_netlist(HEADLINE))
-    return [dict(netlist_path=path, scenario_path=None, robots=n, seed=1000 * n + t, steps=steps)
-            for n in POPULATIONS for t in range(trials)]
+def _jobs(every: int, steps: int) -> list[dict]:
+    """Every ``every``-th trial of the built-in paper-tables sweep, with ``steps`` as its limit."""
+    spec = load_spec(resolve_spec("paper-tables"))
+    return [j.kwargs | {"steps": steps} for j in spec.grid.jobs()[::every]]
 
 
-def _trial_rows(trials: int, steps: int) -> tuple[list[dict], list[str]]:
-    jobs = _jobs(trials, steps)
+def _trial_rows(every: int, steps: int) -> tuple[list[dict], list[str]]:
+    jobs = _jobs(every, steps)
     progress(f"batch: {len(jobs)} trials one at a time")
     t0 = clock()
     alone = [run_trial(**j) for j in jobs]
@@ -78,7 +79,8 @@ def _trial_rows(trials: int, steps: int) -> tuple[list[dict], list[str]]:
             "paper_grid_s_on_2_cores": round(PAPER_ROBOT_TICKS / rate / 2, 1),
         })
     notes = [
-        f"{len(jobs)} trials of {HEADLINE}.net, {trials} per population 5-19, step limit {steps}; "
+        f"{len(jobs)} trials of the paper-tables sweep (every {every}th: aln_box_pushing.net, an ALN arbiter "
+        f"per trial, qualities 32-22, 5-19 robots), step limit {steps}; "
         f"{robot_ticks:,} robot-ticks; batched is {t_alone / t_batched:.1f}x one at a time",
         f"batched results equal one-at-a-time results, trial for trial: {'yes' if same else 'NO'}",
         f"paper grid projection: {PAPER_ROBOT_TICKS:.0e} robot-ticks at each rate on two processes "
@@ -196,8 +198,8 @@ def batch_section(quick: bool) -> dict:
         shipped_netlist(HEADLINE)
     except LogicbotsError as err:
         return {"title": TITLE, "rows": [], "notes": [], "not_run": [not_run(f"every row: needs netlists/{HEADLINE}.net", err.render())]}
-    trials, steps = QUICK_TRIALS if quick else FULL_TRIALS
-    trial_rows, notes = _trial_rows(trials, steps)
+    every, steps = QUICK_TRIALS if quick else FULL_TRIALS
+    trial_rows, notes = _trial_rows(every, steps)
     floor = _floor_rows(quick)
     progress("batch: two arenas in one pymunk Space against the same two alone")
     shared = shared_space_check(robots=SHARED_ROBOTS)
