@@ -88,6 +88,12 @@ class _Stack:
         self.b_any_edge = any(c[4] > 0.0 for c in bc)
         self.b_no_edge = np.array([[not c[4] > 0.0] for c in bc], dtype=bool).reshape(-1, 1)
         self.b_light = [q for q, c in enumerate(bc) if not c[2]]
+        # Every light row of a light cone: (light cone, row, range), light cones in b_light order.
+        self.lr = [(i, r, rng) for i, q in enumerate(self.b_light) for r, rng, obst in bc[q][6] if not obst]
+        self.lr_cone = np.array([i for i, _, _ in self.lr], dtype=np.int64).reshape(-1, 1)
+        self.lr_row = np.array([r for _, r, _ in self.lr], dtype=np.int64)
+        self.lr_rng = np.array([rng for _, _, rng in self.lr], dtype=np.float64)
+        self.lr_at = {r: n for n, (_, r, _) in enumerate(self.lr)}
         self.b_t_rows = sorted({r for c in bc for r in c[7]})  # obstacle rows: read and lowered by the box
         self.l_axis = np.array([u for u, _ in d.light_groups], dtype=np.int64)
 
@@ -127,8 +133,8 @@ class Lanes:
         self.n = len(arenas)
         sizes = [len(a.truth.positions) for a in arenas]
         self.base = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        qa, qg, pq, pj = [], [], [], []
-        q0 = 0
+        qa, qg, pq, pj, ui, uj, ua, ub, pu = [], [], [], [], [], [], [], [], []
+        q0 = p0 = u0 = 0
         for k, a in enumerate(arenas):
             n, idx = sizes[k], np.asarray(a.idx, dtype=np.int64)
             m = len(idx)
@@ -141,12 +147,36 @@ class Lanes:
                 keep = j != np.repeat(idx, n)
                 pq.append(q[keep] + q0)
                 pj.append(j[keep] + self.base[k])
+                # The same pairs unordered (i < j, one end asked at least): a pair's squared
+                # distance is the same float from either end, so it is computed once.
+                i_of, j_of = idx[q[keep]], j[keep]
+                directed = np.full((n, n), -1, dtype=np.int64)
+                directed[i_of, j_of] = np.arange(len(i_of)) + p0
+                iu, ju = np.triu_indices(n, 1)
+                fwd, back = directed[iu, ju], directed[ju, iu]
+                asked = (fwd >= 0) | (back >= 0)
+                undirected = np.full((n, n), -1, dtype=np.int64)
+                undirected[iu[asked], ju[asked]] = undirected[ju[asked], iu[asked]] = np.arange(int(asked.sum())) + u0
+                ui.append(iu[asked] + self.base[k])
+                uj.append(ju[asked] + self.base[k])
+                ua.append(fwd[asked])
+                ub.append(back[asked])
+                pu.append(undirected[i_of, j_of])
+                p0 += len(i_of)
+                u0 += int(asked.sum())
             q0 += m
         empty = np.zeros(0, dtype=np.int64)
         self.q_arena = qa = np.concatenate(qa) if qa else empty
         self.q_robot = np.concatenate(qg) if qg else empty
         self.pair_q = np.concatenate(pq) if pq else empty
         self.pair_j = np.concatenate(pj) if pj else empty
+        # Unordered pairs (robots i < j) with their two directed pairs (-1 where that end is not asked),
+        # and each directed pair's unordered one.
+        self.und_i = np.concatenate(ui) if ui else empty
+        self.und_j = np.concatenate(uj) if uj else empty
+        self.und_fwd = np.concatenate(ua) if ua else empty
+        self.und_back = np.concatenate(ub) if ub else empty
+        self.pair_und = np.concatenate(pu) if pu else empty
         # Query q's pairs are pair_q's run pair_start[q]:pair_start[q + 1] (pair_q ascends).
         self.pair_start = np.searchsorted(self.pair_q, np.arange(len(self.q_robot) + 1)).astype(np.int64)
         self.q_base = np.concatenate([[0], np.cumsum([len(a.idx) for a in arenas])]).astype(np.int64)
@@ -247,8 +277,13 @@ def _sense(plan: Plan, lay: Lanes, truths: Sequence[GroundTruth]) -> np.ndarray:
     m = len(d.offsets)
     ax, ay = lay.axes(st, h, d.needs_forward)
     t = {k: np.full(n_q, INF) for k in sorted({k for k, _ in d.nearest} | {k for k, *_ in d.wall_sensors})}
-    if d.robot_sensors and len(lay.pair_q):
-        _robots(d, st, lay, xs, ys, px, py, ax, ay, t, vals)
+    d2u = None  # every unordered pair's squared distance, if robot sensors or shading need it
+    if len(lay.und_i) and (d.robot_sensors or st.lr):
+        dx = xs[lay.und_j] - xs[lay.und_i]
+        dy = ys[lay.und_j] - ys[lay.und_i]
+        d2u = dx * dx + dy * dy
+    if d.robot_sensors and d2u is not None:
+        _robots(d, st, lay, xs, ys, px, py, ax, ay, d2u, t, vals)
     if d.wall_sensors:
         _walls(d, st, lay, px, py, ax, ay, t)
     light = _box(d, st, lay, truths, px, py, ax, ay, t) if d.box_cones else None
@@ -257,7 +292,7 @@ def _sense(plan: Plan, lay: Lanes, truths: Sequence[GroundTruth]) -> np.ndarray:
     if d.light_groups:
         _ambient(d, st, lay, px, py, ax, ay, vals)
     if light is not None:
-        _shade(d, lay, xs, ys, px, py, light, vals)
+        _shade(st, lay, xs, ys, px, py, light, d2u, vals)
     forward = None
     if d.needs_forward:
         vel = np.concatenate([t.velocities for t in truths])
@@ -269,14 +304,21 @@ def _sense(plan: Plan, lay: Lanes, truths: Sequence[GroundTruth]) -> np.ndarray:
     return vals
 
 
-def _robots(d, st: _Stack, lay: Lanes, xs, ys, px, py, ax, ay, t, vals) -> None:
-    """Robots seen by robot-seeing sensors: every in-arena pair within the widest reach, sensors as rows."""
-    pq, pj = lay.pair_q, lay.pair_j
+def _robots(d, st: _Stack, lay: Lanes, xs, ys, px, py, ax, ay, d2u, t, vals) -> None:
+    """Robots seen by robot-seeing sensors: every in-arena pair within the widest reach, sensors as rows.
+
+    ``d2u``: each unordered pair's squared distance (the same float from either end: ``-a * -a``
+    is ``a * a``); the directed pairs within reach are taken from it, in pair order.
+    """
+    near = np.flatnonzero(~(d2u > d.reach2))
+    keep = np.concatenate([lay.und_fwd[near], lay.und_back[near]])
+    keep = np.sort(keep[keep >= 0])
+    if not len(keep):
+        return
+    pq, pj = lay.pair_q[keep], lay.pair_j[keep]
     dx = xs[pj] - px[pq]
     dy = ys[pj] - py[pq]
-    d2 = dx * dx + dy * dy
-    keep = np.flatnonzero(~(d2 > d.reach2))
-    pq, dx, dy, d2 = pq[keep], dx[keep], dy[keep], d2[keep]
+    d2 = d2u[lay.pair_und[keep]]
     dist = _map2(math.hypot, dx, dy)
     a_x, a_y = ax[st.r_axis][:, pq], ay[st.r_axis][:, pq]
     c_h, s_h = st.r_ch, st.r_sh
@@ -336,8 +378,8 @@ def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_al
     """The box cones, cones as rows: obstacle rows' nearest distances lowered; for light cones, what ``_shade`` needs.
 
     Only the robots within reach of their box (the kernel's ``dc2 <= box_far2``) are computed, on
-    compressed arrays.  Returns ``(sub, seen, tb, qx, qy)``: the robots computed, per light cone
-    ``(cone, {light row: sees the box})``, and every cone's box distance and hit point on ``sub``.
+    compressed arrays.  Returns ``(sub, seen, tb, qx, qy)``: the robots computed, whether each light
+    row (``_Stack.lr``) sees the box, and each light cone's box distance and hit point, on ``sub``.
     """
     qa_all = lay.q_arena
     centre = np.concatenate([tr.box_position for tr in truths]).reshape(-1, 2)
@@ -399,56 +441,75 @@ def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_al
             nox[si], pox[si], noy[si], poy[si], in_x[si], in_y[si], tb[ci, si], px[si], py[si], qx[ci, si],
             qy[ci, si])
     branch = direct | rays
-    seen = []
+    seen = np.zeros((len(st.lr), len(sub)), dtype=bool)
     for q, (_, reach_k, obstacle_only, _, _, _, rows, _) in enumerate(d.box_cones):
-        lit = {}
         for r, rng_r, is_obstacle in rows:
             g = branch[q] if not rng_r < reach_k else branch[q] & ~(gap > rng_r)
             if is_obstacle:
                 t[r] = np.where(g & (tb[q] < t[r]), tb[q], t[r])
             else:
-                lit[r] = g & (tb[q] - 0.5 <= rng_r)
-        if not obstacle_only:
-            seen.append((q, lit))
+                seen[st.lr_at[r]] = g & (tb[q] - 0.5 <= rng_r)
     for r, values in t.items():
         t_all[r][sub] = values
-    return sub, seen, tb, qx, qy
+    cones = st.b_light
+    return sub, seen, tb[cones], qx[cones], qy[cones]
 
 
 def _edge_rays(x, y, c_e, s_h, wx, wy, inside, ca, sa, nox, pox, noy, poy, in_x, in_y, tb, px, py, qx, qy):
     """The kernel's two edge rays of a box cone (axis ``(x, y)``) against the box: ``tb`` lowered, hit point moved.
 
-    Both rays' slab tests are one pass, as rows; then the first ray lowers ``tb`` and the second
-    ray lowers what the first left, as in the kernel.  The second ray's facing test
-    ``wy * ex - wx * ey`` is the first's expression negated (exactly: rounding is symmetric;
-    a zero's sign cannot change ``>=``).
+    The kernel tests a ray only if it faces the box's nearest point (its ``inside`` test), which
+    is one of the two but for a few robots: the first facing ray is tested for all at once,
+    then the second for the robots where both face, after the first (the kernel's order).
     """
     xc, ys_, yc, xs_ = x * c_e, y * s_h, y * c_e, x * s_h
-    ex = np.stack((xc + ys_, xc - ys_))
-    ey = np.stack((yc - xs_, yc + xs_))
-    f = wx * ey - wy * ex
-    f[1] = -f[1]
-    facing = f >= inside
+    ex0, ey0 = xc + ys_, yc - xs_
+    ex1, ey1 = xc - ys_, yc + xs_
+    face0 = wx * ey0 - wy * ex0 >= inside
+    face1 = wy * ex1 - wx * ey1 >= inside
+    ex, ey = np.where(face0, ex0, ex1), np.where(face0, ey0, ey1)
+    lo, te, hits = _slab(ex, ey, ca, sa, nox, pox, noy, poy, in_x, in_y)
+    lower = (face0 | face1) & hits & ~(lo >= tb) & (te < tb)
+    tb = np.where(lower, te, tb)
+    qx = np.where(lower, px + te * ex, qx)
+    qy = np.where(lower, py + te * ey, qy)
+    both = np.flatnonzero(face0 & face1)
+    if len(both):
+        b = both
+        lo, te, hits = _slab(ex1[b], ey1[b], ca[b], sa[b], nox[b], pox[b], noy[b], poy[b], in_x[b], in_y[b])
+        lower = hits & ~(lo >= tb[b]) & (te < tb[b])
+        tb[b] = np.where(lower, te, tb[b])
+        qx[b] = np.where(lower, px[b] + te * ex1[b], qx[b])
+        qy[b] = np.where(lower, py[b] + te * ey1[b], qy[b])
+    return tb, qx, qy
+
+
+def _slab(ex, ey, ca, sa, nox, pox, noy, poy, in_x, in_y):
+    """The kernel's slab test of the ray ``(ex, ey)`` (world frame) on the box: its entry ``lo`` on
+    the x slab, the hit distance ``te`` and whether it hits at all (before the ``tb`` tests).
+
+    As the kernel: a ray parallel to a slab hits it everywhere (``-INF, INF``) from inside and
+    nowhere from outside (there the kernel's INF sentinels fail its tests: here a mask).
+    """
     rux = ca * ex + sa * ey
     ruy = ca * ey - sa * ex
-    pos_x, pos_y = rux > 0.0, ruy > 0.0
-    lo = np.where(pos_x, nox / rux, np.where(rux != 0.0, pox / rux, np.where(in_x, -INF, INF)))
-    hi = np.where(pos_x, pox / rux, np.where(rux != 0.0, nox / rux, np.where(in_x, INF, -INF)))
-    lo2 = np.where(pos_y, noy / ruy, np.where(ruy != 0.0, poy / ruy, np.where(in_y, -INF, INF)))
-    hi2 = np.where(pos_y, poy / ruy, np.where(ruy != 0.0, noy / ruy, np.where(in_y, INF, -INF)))
-    x_miss = (rux == 0.0) & ~in_x
+    a, b = nox / rux, pox / rux
+    pos, zero = rux > 0.0, rux == 0.0
+    lo = np.where(pos, a, b)
+    hi = np.where(pos, b, a)
+    np.copyto(lo, -INF, where=zero)
+    np.copyto(hi, INF, where=zero)
+    a, b = noy / ruy, poy / ruy
+    pos, zero_y = ruy > 0.0, ruy == 0.0
+    lo2 = np.where(pos, a, b)
+    hi2 = np.where(pos, b, a)
+    np.copyto(lo2, -INF, where=zero_y)
+    np.copyto(hi2, INF, where=zero_y)
     near_t = np.where(lo > lo2, lo, lo2)
     far_t = np.where(hi < hi2, hi, hi2)
     te = np.where(near_t > 0.0, near_t, 0.0)
-    hits = facing & ~x_miss & ~(hi < 0.0) & (near_t <= far_t) & (far_t >= 0)
-    hx = px + te * ex
-    hy = py + te * ey
-    for i in (0, 1):
-        lower = hits[i] & ~(lo[i] >= tb) & (te[i] < tb)
-        tb = np.where(lower, te[i], tb)
-        qx = np.where(lower, hx[i], qx)
-        qy = np.where(lower, hy[i], qy)
-    return tb, qx, qy
+    hits = ~(zero & ~in_x) & ~(zero_y & ~in_y) & ~(hi < 0.0) & (near_t <= far_t) & (far_t >= 0)
+    return lo, te, hits
 
 
 def _ambient(d, st: _Stack, lay: Lanes, px, py, ax, ay, vals) -> None:
@@ -472,57 +533,50 @@ def _ambient(d, st: _Stack, lay: Lanes, px, py, ax, ay, vals) -> None:
         vals[rows] = value[g]
 
 
-def _shade(d, lay: Lanes, xs, ys, px_all, py_all, light, vals) -> None:
+def _shade(st: _Stack, lay: Lanes, xs, ys, px_all, py_all, light, d2u, vals) -> None:
     """Lamp light where some light row of a cone sees the box and no other robot crosses the sight line.
 
-    Only lit (cone, robot) sight lines are tested, against their robot's pairs (its others in
-    index order); all cones' lines are one pass.
+    Only lit (cone, robot) sight lines are tested, each against its robot's pairs (its others in
+    index order), all cones' lines in one pass; a pair's reach test uses its squared distance
+    ``d2u`` (the kernel's ``cx * cx + cy * cy``, the same float), and the rest of the test is
+    computed for the pairs within reach only.
     """
     sub, seen, tb, qx, qy = light
-    if not seen:
-        return
-    cones = [q for q, _ in seen]
-    lit = np.zeros((len(seen), len(sub)), dtype=bool)
-    for i, (_, rows) in enumerate(seen):
-        for s in rows.values():
-            lit[i] |= s
+    lit = np.zeros((len(st.b_light), len(sub)), dtype=bool)
+    for n, (i, _, _) in enumerate(st.lr):
+        lit[i] |= seen[n]
     li, si = np.nonzero(lit)
     if not len(li):
         return
-    ci = np.array(cones, dtype=np.int64)[li]
     qi = sub[si]
     px, py = px_all[qi], py_all[qi]
-    sx = qx[ci, si] - px
-    sy = qy[ci, si] - py
+    sx = qx[li, si] - px
+    sy = qy[li, si] - py
     length2 = sx * sx + sy * sy
     length2 = np.where(1e-300 > length2, 1e-300, length2)
     near = (np.sqrt(length2) + 0.5) * (1.0 + BOUND_SLACK) + BOUND_SLACK
     near2 = near * near
     shaded = np.zeros(len(li), dtype=bool)
-    start, stop = lay.pair_start[qi], lay.pair_start[qi + 1]
-    counts = stop - start
+    start = lay.pair_start[qi]
+    counts = lay.pair_start[qi + 1] - start
     n_p = int(counts.sum())
     if n_p:
         line = np.repeat(np.arange(len(li)), counts)  # each tested pair's sight line
-        pj = lay.pair_j[np.arange(n_p) - np.repeat(np.cumsum(counts) - counts - start, counts)]
-        cx = xs[pj] - px[line]
-        cy = ys[pj] - py[line]
-        close = ~(cx * cx + cy * cy > near2[line])
+        pair = np.arange(n_p) - np.repeat(np.cumsum(counts) - counts - start, counts)
+        close = np.flatnonzero(~(d2u[lay.pair_und[pair]] > near2[line]))  # pairs exist: d2u was made
+        line, pair = line[close], pair[close]
+        cx = xs[lay.pair_j[pair]] - px[line]
+        cy = ys[lay.pair_j[pair]] - py[line]
         sxl, syl = sx[line], sy[line]
         s = (cx * sxl + cy * syl) / length2[line]
         s = np.where(s < 0.0, 0.0, np.where(s > 1.0, 1.0, s))
         mx = cx - s * sxl
         my = cy - s * syl
-        shaded[line[close & (mx * mx + my * my < 0.25)]] = True
-    box_light = lay.box_light[qi]
-    tbl = tb[ci, si]
-    for i, (q, rows) in enumerate(seen):
-        mine = li == i
-        ranges = {r: rng for r, rng, obst in d.box_cones[q][6] if not obst}
-        for r, s in rows.items():
-            add = np.flatnonzero(mine & s[si] & ~shaded)
-            cols = qi[add]
-            vals[r, cols] = vals[r, cols] + box_light[add] * _prox(tbl[add], ranges[r])
+        shaded[line[mx * mx + my * my < 0.25]] = True
+    # Each light row's lamp term on its cone's unshaded lines that it sees.
+    ri, ei = np.nonzero(seen[:, si] & (li == st.lr_cone) & ~shaded)
+    rows, cols = st.lr_row[ri], qi[ei]
+    vals[rows, cols] = vals[rows, cols] + lay.box_light[cols] * _prox(tb[li[ei], si[ei]], st.lr_rng[ri])
 
 
 def _switches(d, lay: Lanes, truths, h, forward, vals) -> None:
