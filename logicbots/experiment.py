@@ -41,7 +41,7 @@ from .errors import LogicbotsError, cannot_write
 from .files import FileSet
 from .lang import load_netlist
 from .provenance import describe, provenance
-from .sweep.executors import Pool, Serial
+from .sweep.executors import Batched
 from .sweep.grid import Grid, portable_path, trial_seed
 from .sweep.paper import paper_tables
 from .sweep.runner import collect
@@ -81,14 +81,15 @@ def run_grid(
     workers: int = 2,
     progress: Callable[[int, int], None] | None = None,
 ) -> list[dict]:
-    """Every trial of ``grid``, in grid order: in this process, or a process pool when ``workers > 1``.
+    """Every trial of ``grid``, in grid order, run as batches of arenas in this process or in ``workers`` processes.
 
     The sweep engine's :func:`~logicbots.sweep.runner.collect` on its
-    executors, so an experiment's trial is the same trial ``logicbots sweep``
-    runs for the same cell and seed.
+    :class:`~logicbots.sweep.executors.Batched` executor, so an experiment's
+    trial is the same trial ``logicbots sweep`` runs for the same cell and
+    seed (and the same as run alone: batching changes no bit).
     """
     total = len(grid.jobs())
-    executor = Serial() if workers <= 1 else Pool(workers)
+    executor = Batched(workers)
     return collect(grid, executor, (lambda done, failures: progress(done, total)) if progress else None)
 
 
