@@ -41,6 +41,7 @@ have produced (only node functions and leaf complements differ).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Iterable
 
 import numpy as np
 
@@ -105,6 +106,14 @@ def train_tree(
     ``cmax``: the counters' top (a node's bit is ``counter > cmax / 2``; the
     counters start at the end their bit says).  Returns the epochs used, or
     None if ``max_epochs`` were not enough.
+
+    Written for speed (a sweep trains one arbiter per trial): a child's value
+    on pattern p is read as ``mask & (1 << p)`` (zero or not), only nodes are
+    made responsible (a leaf never adapts, so it is not visited), and the
+    responsible nodes are visited level by level from lists rather than a
+    stack.  The order nodes are visited in does not matter: a node's update
+    reads only its children's masks, which stay as they were until the
+    pattern's updates are done and the changed nodes are refreshed.
     """
     all_ones = (1 << n_patterns) - 1
     masks = tree.masks(columns, all_ones)
@@ -112,60 +121,83 @@ def train_tree(
     f10, f01 = tree.f10, tree.f01
     c10 = [cmax * x for x in f10]
     c01 = [cmax * x for x in f01]
-    half = cmax / 2
+    up = cmax // 2 + 1  # the lowest counter whose bit is 1 (``c > cmax / 2``); a bit is always its counter's
     for epoch in range(max_epochs + 1):
         if masks[0] == target:
             return epoch
         if epoch == max_epochs:
             return None
         for p in rng.permutation(n_patterns).tolist():
-            d = (target >> p) & 1
-            if (masks[0] >> p) & 1 == d:
-                continue
+            here = 1 << p
+            if not (masks[0] ^ target) & here or not m:
+                continue  # right already, or a one-leaf tree (nothing adapts)
+            d = target & here
             changed: list[int] = []
-            stack = [0]
-            while stack:
-                i = stack.pop()
-                if i >= m:
-                    continue  # a leaf
-                left, right = 2 * i + 1, 2 * i + 2
-                a, b = (masks[left] >> p) & 1, (masks[right] >> p) & 1
-                if a != b:
-                    bits, counts = (f10, c10) if a else (f01, c01)
-                    counts[i] = min(counts[i] + 1, cmax) if d else max(counts[i] - 1, 0)
-                    bit = int(counts[i] > half)
-                    if bits[i] != bit:
-                        bits[i] = bit
-                        changed.append(i)
-                x, y = f10[i], f01[i]
-                if a == b or x != y:  # LEFT and RIGHT pass responsibility to both
-                    stack.extend((left, right))
-                elif not x:  # AND
-                    if b:
-                        stack.append(left)
-                    if a:
-                        stack.append(right)
-                else:  # OR
-                    if not b:
-                        stack.append(left)
-                    if not a:
-                        stack.append(right)
+            level = [0]
+            while level:
+                below: list[int] = []
+                for i in level:
+                    left = 2 * i + 1
+                    a, b = masks[left] & here, masks[left + 1] & here
+                    if a != b:  # the counter of this pair moves toward d; the bit flips when it crosses the middle
+                        counts = c10 if a else c01
+                        c = counts[i]
+                        if d:
+                            if c < cmax:
+                                counts[i] = c + 1
+                                if c + 1 == up:
+                                    (f10 if a else f01)[i] = 1
+                                    changed.append(i)
+                        elif c:
+                            counts[i] = c - 1
+                            if c == up:
+                                (f10 if a else f01)[i] = 0
+                                changed.append(i)
+                        if f10[i] == f01[i]:  # AND passes its child that is 0, OR the child that is 1
+                            j = left if (a != 0) == f10[i] else left + 1
+                            if j < m:
+                                below.append(j)
+                            continue
+                    # equal children, or LEFT/RIGHT: both children are responsible
+                    if left + 1 < m:
+                        below.extend((left, left + 1))
+                    elif left < m:
+                        below.append(left)
+                level = below
             if changed:
-                _refresh(masks, f10, f01, changed)
+                _refresh(masks, f10, f01, reversed(changed))  # children before parents
     return None
 
 
-def _refresh(masks: list[int], f10: list[int], f01: list[int], changed: list[int]) -> None:
-    """Recompute the changed nodes and their ancestors, children before parents."""
-    dirty: set[int] = set()
-    for i in changed:
-        while i not in dirty:
-            dirty.add(i)
-            if i == 0:
+def _refresh(masks: list[int], f10: list[int], f01: list[int], nodes: Iterable[int]) -> bool:
+    """Recompute each of ``nodes`` and its ancestors, stopping at the first whose mask comes out unchanged.
+
+    Why stopping there is right: nothing above a node whose mask did not
+    change depends on the change.  The nodes can be refreshed in any order (a
+    node refreshed early from a stale child is recomputed when that child's
+    refresh reaches it).  An ancestor shared by several nodes may be
+    recomputed more than once; measured, that costs less than finding the
+    union of the paths first (a set and a sort, or a bit set taken highest
+    index first).  :func:`node_mask` is written out here: this is the
+    trainer's innermost loop, and the call cost as much as the work.
+    Returns whether the root's mask changed.
+    """
+    root = False
+    for i in nodes:
+        while True:
+            a, b = masks[2 * i + 1], masks[2 * i + 2]
+            if f10[i]:
+                new = a | b if f01[i] else a
+            else:
+                new = b if f01[i] else a & b
+            if new == masks[i]:
+                break
+            masks[i] = new
+            if not i:
+                root = True
                 break
             i = (i - 1) // 2
-    for i in sorted(dirty, reverse=True):
-        masks[i] = node_mask(f10[i], f01[i], masks[2 * i + 1], masks[2 * i + 2])
+    return root
 
 
 def train(
@@ -323,7 +355,7 @@ def degrade(arbiter: TrainedArbiter, table: TrainingSet, k: int, rng: np.random.
             getattr(tree, kind)[i] ^= 1
             node = i
         if node is not None:  # None: a one-leaf tree, whose root is the leaf just flipped
-            _refresh(ms, tree.f10, tree.f01, [node])
+            _refresh(ms, tree.f10, tree.f01, (node,))
         return _vote([x[0] for x in masks[b]]) & all_ones
 
     steps = 0
