@@ -41,12 +41,11 @@ have produced (only node functions and leaf complements differ).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Iterable
 
 import numpy as np
 
 from .data import TrainingSet
-from .tree import HeapTree, node_mask
+from .tree import HeapTree, refresh
 
 #: Epochs before a stalled tree is replaced by a fresh one.
 MAX_EPOCHS = 100
@@ -165,39 +164,8 @@ def train_tree(
                         below.append(left)
                 level = below
             if changed:
-                _refresh(masks, f10, f01, reversed(changed))  # children before parents
+                refresh(masks, f10, f01, reversed(changed))  # children before parents
     return None
-
-
-def _refresh(masks: list[int], f10: list[int], f01: list[int], nodes: Iterable[int]) -> bool:
-    """Recompute each of ``nodes`` and its ancestors, stopping at the first whose mask comes out unchanged.
-
-    Why stopping there is right: nothing above a node whose mask did not
-    change depends on the change.  The nodes can be refreshed in any order (a
-    node refreshed early from a stale child is recomputed when that child's
-    refresh reaches it).  An ancestor shared by several nodes may be
-    recomputed more than once; measured, that costs less than finding the
-    union of the paths first (a set and a sort, or a bit set taken highest
-    index first).  :func:`node_mask` is written out here: this is the
-    trainer's innermost loop, and the call cost as much as the work.
-    Returns whether the root's mask changed.
-    """
-    root = False
-    for i in nodes:
-        while True:
-            a, b = masks[2 * i + 1], masks[2 * i + 2]
-            if f10[i]:
-                new = a | b if f01[i] else a
-            else:
-                new = b if f01[i] else a & b
-            if new == masks[i]:
-                break
-            masks[i] = new
-            if not i:
-                root = True
-                break
-            i = (i - 1) // 2
-    return root
 
 
 def train(
@@ -343,19 +311,23 @@ def degrade(arbiter: TrainedArbiter, table: TrainingSet, k: int, rng: np.random.
         for i in range(count)
     ]
 
-    def toggle(b: int, t: int, kind: str, i: int) -> int:
-        """Apply a move (its own inverse); returns bit b's new vote."""
+    def toggle(b: int, t: int, kind: str, i: int) -> bool:
+        """Apply a move (its own inverse); returns whether it changed its tree's root mask."""
         tree, ms = bits[b][t], masks[b][t]
         m = tree.n_nodes
         if kind == "neg":
             tree.leaf_neg[i] ^= 1
             ms[m + i] ^= all_ones
-            node = (m + i - 1) // 2 if m else None
+            if not m:
+                return True  # a one-leaf tree, whose root is the leaf just flipped
+            node = (m + i - 1) // 2
         else:
             getattr(tree, kind)[i] ^= 1
             node = i
-        if node is not None:  # None: a one-leaf tree, whose root is the leaf just flipped
-            _refresh(ms, tree.f10, tree.f01, (node,))
+        return refresh(ms, tree.f10, tree.f01, (node,))
+
+    def vote(b: int) -> int:
+        """Bit b's majority vote over the patterns, from its trees' root masks."""
         return _vote([x[0] for x in masks[b]]) & all_ones
 
     steps = 0
@@ -366,9 +338,11 @@ def degrade(arbiter: TrainedArbiter, table: TrainingSet, k: int, rng: np.random.
         fallback = None
         for idx in rng.permutation(len(moves)).tolist():
             b, t, kind, i = moves[idx]
-            new = toggle(b, t, kind, i)
-            trial = votes[:b] + [new] + votes[b + 1:]
-            q2 = q_of(trial)
+            if toggle(b, t, kind, i):
+                trial = votes[:b] + [vote(b)] + votes[b + 1:]
+                q2 = q_of(trial)
+            else:  # most moves are hidden below a node that ignores them: votes and quality as they were
+                trial, q2 = votes, q
             if k <= q2 < q:
                 votes, q = trial, q2
                 break
@@ -379,7 +353,8 @@ def degrade(arbiter: TrainedArbiter, table: TrainingSet, k: int, rng: np.random.
             if fallback is None:
                 raise TrainingError(f"could not reach quality {k}/{n}: no single change keeps it at {k} or more")
             b, t, kind, i = moves[fallback]
-            votes[b] = toggle(b, t, kind, i)
+            toggle(b, t, kind, i)
+            votes[b] = vote(b)
             q = q_of(votes)
         steps += 1
     out = TrainedArbiter(

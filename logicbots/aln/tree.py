@@ -14,12 +14,20 @@ is two bits: its outputs for the children's values (1,0) and (0,1)::
 (node ``i`` has children ``2i+1`` and ``2i+2``; the first ``n_leaves - 1``
 entries are nodes, the rest leaves), held as plain lists because training
 touches one entry at a time and numpy's per-element cost would dominate.
+
+Masks: an entry's output on many patterns at once is a Python-int bit mask
+(bit p = pattern p); a node's mask from its children's masks ``a``, ``b`` is
+``a | b`` (OR), ``a`` (LEFT), ``b`` (RIGHT) or ``a & b`` (AND).
+:meth:`HeapTree.masks` computes every entry's, :func:`refresh` the ones a
+change of node functions affects.  Both write that choice out rather than
+call a function for it: they are the trainer's innermost loops, where the
+call cost as much as the work.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
+from typing import Iterable, Union
 
 import numpy as np
 
@@ -45,13 +53,6 @@ class Node:
 
 
 Tree = Union[Leaf, Node]
-
-
-def node_mask(f10: int, f01: int, a: int, b: int) -> int:
-    """A node's output over many patterns at once: ``a``, ``b`` are bit masks of its children."""
-    if f10:
-        return a | b if f01 else a
-    return b if f01 else a & b
 
 
 @dataclass
@@ -99,7 +100,11 @@ class HeapTree:
             out[m + k] = columns[j] ^ all_ones if neg else columns[j]
         f10, f01 = self.f10, self.f01
         for i in range(m - 1, -1, -1):
-            out[i] = node_mask(f10[i], f01[i], out[2 * i + 1], out[2 * i + 2])
+            a, b = out[2 * i + 1], out[2 * i + 2]
+            if f10[i]:
+                out[i] = a | b if f01[i] else a
+            else:
+                out[i] = b if f01[i] else a & b
         return out
 
     def nested(self, names: list[str] | None = None) -> Tree:
@@ -115,6 +120,35 @@ class HeapTree:
             kids = [built[c] if c < m else leaf(c - m) for c in (2 * i + 1, 2 * i + 2)]
             built[i] = Node(FUNCTION_OF_BITS[(self.f10[i], self.f01[i])], kids[0], kids[1])
         return built[0] if m else leaf(0)
+
+
+def refresh(masks: list[int], f10: list[int], f01: list[int], nodes: Iterable[int]) -> bool:
+    """Recompute each of ``nodes`` and its ancestors, stopping at the first whose mask comes out unchanged.
+
+    Why stopping there is right: nothing above a node whose mask did not
+    change depends on the change.  The nodes can be refreshed in any order (a
+    node refreshed early from a stale child is recomputed when that child's
+    refresh reaches it).  An ancestor shared by several nodes may be
+    recomputed more than once; measured, that costs less than finding the
+    union of the paths first (a set and a sort, or a bit set taken highest
+    index first).  Returns whether the root's mask changed.
+    """
+    root = False
+    for i in nodes:
+        while True:
+            a, b = masks[2 * i + 1], masks[2 * i + 2]
+            if f10[i]:
+                new = a | b if f01[i] else a
+            else:
+                new = b if f01[i] else a & b
+            if new == masks[i]:
+                break
+            masks[i] = new
+            if not i:
+                root = True
+                break
+            i = (i - 1) // 2
+    return root
 
 
 def tree_text(tree: Tree) -> str:
