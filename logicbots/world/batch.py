@@ -46,9 +46,11 @@ import numpy as np
 
 from ..ir import SensorSpec
 from .backends import ScalarDrive, ScalarSensing
+from .chipmunk import Channel, step_space
+from .contacts import BodyCodes, new_pairs, touching
 from .lanes import Arena, Lanes
-from .sensing import Plan
-from .world import World
+from .sensing import ContactSet, Plan
+from .world import _ANGLE, _ARB, _POS, _STATE, _VEL, World
 
 
 class BatchWorld:
@@ -74,16 +76,20 @@ class BatchWorld:
         self._version = 0  # bumped when sensing schedules are remade (``retire``)
         self._scheduled = len(self.worlds)  # arenas active when the schedules were last remade
         self._splits: dict[int, tuple[np.ndarray, list]] = {}
-        self._drive_rows: tuple | None = None  # (arenas driven together, their rows, dt and axle per row)
         self._layouts: dict[tuple, tuple] = {}  # sensing schedules (``_schedule``)
         self._passes: dict[tuple, _Pass] = {}  # resolved sensor list -> its lane pass
+        self._physics_init()
 
     # ------------------------------------------------------------ membership
 
     def retire(self, arenas: Sequence[int]) -> None:
         """Arenas that leave the batch: never stepped, sensed or drawn from again."""
         for k in arenas:
+            if self.active[k] and self._row0[k] >= 0:
+                self._hand_back_pairs(k)
             self.active[k] = False
+        if len(arenas):
+            self._members = None
         # Sensing schedules still read a retired arena (frozen; its columns zeroed, nothing drawn)
         # until a quarter of the arenas they were made for have left: remaking one costs a few ms.
         if np.count_nonzero(self.active) < 0.75 * self._scheduled:
@@ -194,51 +200,197 @@ class BatchWorld:
 
         The arithmetic of :class:`~.backends.ScalarDrive` over all the arenas
         it drives alone, at once, cosines and sines from ``math`` element by
-        element (the bits it gives alone); an arena with another drive uses it.
+        element (the bits it gives alone), headings from the batch's state
+        array and the velocities written into its velocity array in one
+        assignment each; an arena with another drive uses it.
         """
         left = np.asarray(left, dtype=np.float64)
         right = np.asarray(right, dtype=np.float64)
         if left.shape != (self.n_robots,) or right.shape != (self.n_robots,):
             raise ValueError(f"drive wants two arrays of {self.n_robots} wheel speeds")
-        live = []
-        for k in np.flatnonzero(self.active).tolist():
-            w = self.worlds[k]
-            if isinstance(w.driver, ScalarDrive):
-                live.append(k)
-            else:
-                w.drive(left[self.base[k]:self.base[k + 1]], right[self.base[k]:self.base[k + 1]])
-        if not live:
+        m = self._membership()
+        for k in m.own_drive:
+            self.worlds[k].drive(left[self.base[k]:self.base[k + 1]], right[self.base[k]:self.base[k + 1]])
+        if not m.driven:
             return
-        worlds = [self.worlds[k] for k in live]
-        sizes = [w.n_robots for w in worlds]
-        key = tuple(live)
-        if self._drive_rows is None or self._drive_rows[0] != key:
-            self._drive_rows = (key, np.concatenate([np.arange(self.base[k], self.base[k + 1]) for k in live]),
-                                np.repeat([w.dt for w in worlds], sizes),
-                                np.repeat([w.scenario.robot.axle for w in worlds], sizes))
-        _, rows, dt, axle = self._drive_rows
-        heading = np.concatenate([w.headings for w in worlds])
+        rows = m.drive_rows
+        heading = self._state[m.head_rows, _ANGLE]
         l, r = left[rows], right[rows]
         f = (l + r) / 2
-        spin = (r - l) / axle / dt
-        mid = heading + spin * dt / 2
-        speed = f / dt
+        spin = (r - l) / m.axle / m.dt
+        mid = heading + spin * m.dt / 2
+        speed = f / m.dt
         mids = mid.tolist()
         vel = np.empty((len(rows), 3))
         vel[:, 0] = speed * np.fromiter(map(math.cos, mids), np.float64, len(mids))
         vel[:, 1] = speed * np.fromiter(map(math.sin, mids), np.float64, len(mids))
         vel[:, 2] = spin
-        at = 0
-        for w, n in zip(worlds, sizes):
-            w.command = f[at:at + n]
-            w._vel[w._rows_ctrl] = vel[at:at + n]
-            at += n
+        self._vel[m.ctrl_rows] = vel
+        for w, a, b in m.driven:
+            w.command = f[a:b]
 
     def step(self) -> None:
-        """One tick of every arena still in the batch, each in its own Space."""
-        for k in np.flatnonzero(self.active).tolist():
-            self.worlds[k].step()
+        """One tick of every arena still in the batch, each in its own Space, read back as one.
+
+        Each arena's velocities are written, its Space stepped (as ``World.step``
+        does), then every arena's bodies and arbiters are read into one buffer
+        each; a world's arrays are views of this tick's fresh state array, as
+        alone, and contacts and new collisions are found for all arenas at once
+        (:mod:`.contacts`).  An arena whose world sets bodies one by one steps itself.
+        """
+        m = self._membership()
+        worlds = self.worlds
+        vel = self._vel_ch
+        for w, start, substeps, h in m.steps:
+            space = w.space
+            vel.set_bodies(space, start)
+            for _ in range(substeps):
+                step_space(space, h)
+        for k in m.own_step:
+            worlds[k].step()
+        if m.fast:
+            self._read(m)
         self.tick += 1
+
+    # ------------------------------------------------------------ physics
+
+    def _physics_init(self) -> None:
+        """One velocity array and one state, arbiter and velocity channel for every arena that moves bodies in bulk.
+
+        Arena ``k``'s bodies are rows ``_row0[k]`` on of the velocity and state
+        arrays (-1: the arena steps itself); its world writes and reads the
+        velocity rows as its own (``World._use_vel``).
+        """
+        row0, at = [], 0
+        for w in self.worlds:
+            row0.append(at if w.sensing == "fast" else -1)
+            at += len(w._body_ids) if w.sensing == "fast" else 0
+        self._row0 = row0
+        self._vel = np.zeros((at, 3))
+        for w, r in zip(self.worlds, row0):
+            if r >= 0:
+                self._vel[r:r + len(w._body_ids)] = w._vel
+                w._use_vel(self._vel[r:r + len(w._body_ids)])
+        self._vel_ch = Channel(_VEL)
+        self._vel_ch.use_floats(self._vel)
+        self._state_ch = Channel(_STATE)
+        self._arb_ch = Channel(_ARB)
+        self._codes = BodyCodes([(w._body_ids[: 1 + w.n_robots], w.n_robots) for w in self.worlds])
+        span = self._codes.span
+        self._pairs = np.concatenate([w._pairs_prev + k * span for k, w in enumerate(self.worlds) if row0[k] >= 0]
+                                     + [np.zeros(0, np.int64)])
+        self._members: _Members | None = None
+        self._state = np.zeros((at, 6))
+        m = self._membership()
+        if m.fast:  # the state every world holds now, for the first drive
+            self._state = self._read_bodies(m)
+
+    def _membership(self) -> "_Members":
+        """Who is stepped, read and driven how, remade when arenas leave."""
+        if self._members is None:
+            self._members = _Members(self)
+        return self._members
+
+    def _read_bodies(self, m: "_Members") -> np.ndarray:
+        """Every bulk arena's ``_STATE`` rows, a fresh array laid out as ``_vel`` (rows of arenas not read: undefined)."""
+        ch = self._state_ch
+        ch.clear()
+        for w in m.fast:
+            ch.get_bodies(w.space)
+        got = ch.float_array().reshape(-1, 6)
+        if len(got) != m.n_rows:
+            raise RuntimeError("an arena's Space holds other bodies than its World built")
+        if m.rows is None:
+            return got.copy()
+        st = np.empty((len(self._vel), 6))
+        st[m.rows] = got
+        return st
+
+    def _read(self, m: "_Members") -> None:
+        """This tick's state and contacts of every bulk arena, as each ``World._read_state`` reads its own."""
+        st = self._state = self._read_bodies(m)
+        if m.rows is None:
+            self._vel[:] = st[:, 3:6]
+        else:
+            self._vel[m.rows] = st[m.rows, 3:6]
+        boxes = st[m.box_rows][:, [_POS.start, _POS.start + 1, _ANGLE]].tolist()
+        for (w, r0, r1), (x, y, a) in zip(m.spans, boxes):
+            w._take_state(st[r0:r1], x, y, a)
+            w.tick += 1
+            w.box_path.append(w._box_xy)
+        ch = self._arb_ch
+        ch.clear()
+        ends = []
+        for w in m.fast:
+            ch.get_arbiters(w.space)
+            ends.append(ch.ints.num)
+        ints = np.frombuffer(ch.int_bytes(), dtype=np.uintp).reshape(-1, 3)
+        arena = np.repeat(m.fast_k, np.diff(np.array([0] + ends)) // 3)
+        robot, nx, ny, row_arena, keys = touching(self._codes, ints, ch.float_array().reshape(-1, 2), arena)
+        new = new_pairs(keys, self._pairs)
+        self._pairs = keys
+        if len(new):
+            per = np.bincount(new // self._codes.span, minlength=len(self.worlds))
+            for k in np.flatnonzero(per).tolist():
+                self.worlds[k].collisions += int(per[k])
+        stops = np.searchsorted(row_arena, m.fast_k, side="right").tolist()
+        rows = list(zip(robot.tolist(), nx.tolist(), ny.tolist()))
+        a = 0
+        for w, as_rows, b in zip(m.fast, m.as_rows, stops):
+            w.contacts = ContactSet.of_rows(rows[a:b]) if as_rows else ContactSet(robot[a:b], nx[a:b], ny[a:b])
+            a = b
+
+    def _hand_back_pairs(self, k: int) -> None:
+        """Arena ``k``'s touching pairs back to its world, which counts new collisions from them if stepped alone."""
+        span = self._codes.span
+        mine = self._pairs[(self._pairs >= k * span) & (self._pairs < (k + 1) * span)]
+        w = self.worlds[k]
+        w._pairs_prev = mine - k * span
+        w._pairs_prev_keys = None
+
+
+class _Members:
+    """A :class:`BatchWorld`'s active arenas, grouped by how they step and drive, with their rows.
+
+    ``fast``: the worlds stepped and read by the batch (bulk state moves), in
+    arena order, ``fast_k`` their arenas; ``steps``: (world, first velocity
+    float, substeps, substep dt); ``spans``: (world, first row, end row) in the
+    state array; ``rows``: those rows as one index, None when every arena's
+    are there; ``own_step`` / ``own_drive``: arenas that step or drive themselves;
+    ``driven``: (world, first, end) in the drive arrays of the arenas driven
+    together, whose batch robots are ``drive_rows``, headings ``head_rows``
+    of the state array and control bodies ``ctrl_rows`` of the velocity array.
+    """
+
+    def __init__(self, batch: BatchWorld) -> None:
+        live = np.flatnonzero(batch.active).tolist()
+        row0 = batch._row0
+        fast_k = [k for k in live if row0[k] >= 0]
+        self.fast = [batch.worlds[k] for k in fast_k]
+        self.fast_k = np.array(fast_k, dtype=np.int64)
+        self.as_rows = [batch._lanes[k] for k in fast_k]
+        self.steps = [(w, 3 * row0[k], w.scenario.physics.substeps, w.dt / w.scenario.physics.substeps)
+                      for k, w in zip(fast_k, self.fast)]
+        self.spans = [(w, row0[k], row0[k] + len(w._body_ids)) for k, w in zip(fast_k, self.fast)]
+        self.n_rows = sum(r1 - r0 for _, r0, r1 in self.spans)
+        self.rows = None if self.n_rows == len(batch._vel) else np.concatenate(
+            [np.arange(r0, r1) for _, r0, r1 in self.spans] + [np.zeros(0, np.int64)])
+        self.box_rows = np.array([r0 for _, r0, _ in self.spans], dtype=np.int64)
+        self.own_step = [k for k in live if row0[k] < 0]
+        scalar = [k for k in live if row0[k] >= 0 and isinstance(batch.worlds[k].driver, ScalarDrive)]
+        together = set(scalar)
+        self.own_drive = [k for k in live if k not in together]
+        worlds = [batch.worlds[k] for k in scalar]
+        sizes = [w.n_robots for w in worlds]
+        cuts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64).tolist()
+        self.driven = [(w, a, b) for w, a, b in zip(worlds, cuts[:-1], cuts[1:])]
+        none = np.zeros(0, np.int64)
+        self.drive_rows = np.concatenate([np.arange(batch.base[k], batch.base[k + 1]) for k in scalar] + [none])
+        self.head_rows = np.concatenate([row0[k] + 1 + np.arange(w.n_robots) for k, w in zip(scalar, worlds)] + [none])
+        self.ctrl_rows = np.concatenate([row0[k] + 1 + w.n_robots + np.arange(w.n_robots)
+                                         for k, w in zip(scalar, worlds)] + [none])
+        self.dt = np.repeat([w.dt for w in worlds], sizes)
+        self.axle = np.repeat([w.scenario.robot.axle for w in worlds], sizes)
 
 
 class _Pass:
