@@ -112,7 +112,13 @@ def train_tree(
     responsible nodes are visited level by level from lists rather than a
     stack.  The order nodes are visited in does not matter: a node's update
     reads only its children's masks, which stay as they were until the
-    pattern's updates are done and the changed nodes are refreshed.
+    pattern's updates are done and the changed nodes are refreshed.  Tried
+    and measured slower on the paper's task: a whole level at a time as bit
+    sets over the level's nodes (the per-pattern pass up to get each level's
+    children's values cost more than visiting nodes one by one), and not
+    visiting nodes whose two leaves agree on the pattern (the check at every
+    push cost what it saved).  ``tests/test_aln_pinned.py`` holds the
+    arbiters this trains to those it trained before it was made faster.
     """
     all_ones = (1 << n_patterns) - 1
     masks = tree.masks(columns, all_ones)
