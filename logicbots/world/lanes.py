@@ -192,11 +192,11 @@ class Lanes:
         self.box_light = per(lambda a: a.truth.box_light)[qa]
         box_size = per(lambda a: a.truth.box_size)
         half = box_size / 2
-        self.half_box = half[qa]
         bound = np.array([hb * math.sqrt(2.0) * (1.0 + BOUND_SLACK) + BOUND_SLACK for hb in half.tolist()])
-        self.bound, self.bound2 = bound[qa], (bound * bound)[qa]
+        slack = np.array([BOUND_SLACK * (1.0 + t.arena_size) for t in truths])
+        # Per query: half the box side, the box's bounding circle and its square, the distance slack.
+        self.box_consts = np.array([half, bound, bound * bound, slack]).reshape(4, -1)[:, qa]
         self.box_size = box_size  # per arena: the box reach depends on the plan
-        self.slack = np.array([BOUND_SLACK * (1.0 + t.arena_size) for t in truths])[qa]
         lattices = [a.ambient.lattice for a in arenas]
         self.lattice = np.concatenate([lat.reshape(-1) for lat in lattices]) if lattices else np.zeros(0)
         self.lat_base = np.concatenate([[0], np.cumsum([lat.size for lat in lattices])[:-1]]).astype(np.int64)[qa]
@@ -231,7 +231,9 @@ class Lanes:
             turned[:m] = h[ask] + st.offsets
             if forward:
                 turned[m] = h[ask]
-            ax[:, ask], ay[:, ask] = _map(math.cos, turned), _map(math.sin, turned)
+            angles = turned.ravel().tolist()
+            ax[:, ask] = np.fromiter(map(math.cos, angles), np.float64, len(angles)).reshape(turned.shape)
+            ay[:, ask] = np.fromiter(map(math.sin, angles), np.float64, len(angles)).reshape(turned.shape)
         self._axes[id(st)] = (st, forward, bits, ax, ay)
         return ax, ay
 
@@ -340,12 +342,16 @@ def _robots(d, st: _Stack, lay: Lanes, xs, ys, px, py, ax, ay, d2u, t, vals) -> 
 
 
 def _walls(d, st: _Stack, lay: Lanes, px, py, ax, ay, t) -> None:
-    """Wall faces seen by obstacle sensors, on the robots near a wall only, sensors as rows.
+    """Wall faces seen by obstacle sensors, on the robots near a wall only: sensors, faces and rays as one pass.
 
-    The kernel's face test ``nx * x + ny * y`` with (nx, ny) one of (±1, 0), (0, ±1) is ``±x``
-    or ``±y`` plus a zero, the same value up to the sign of a zero, which neither ``>= c_h``
-    nor ``> 1e-12`` can tell; so is its ``c`` for the edge directions, and ``dw / c`` is
-    only used where ``c > 1e-12``.  So the signs are applied directly.
+    The kernel lowers ``best`` face by face (the face itself, then its two edge rays) with
+    ``if value < best``: the result is the first of the values (its start value, then the
+    candidates in that order) that equals their minimum — ``argmin``'s, once a candidate the
+    kernel would not take (no hit, or NaN, which fails ``<``) reads INF.  Its face test
+    ``nx * x + ny * y`` with (nx, ny) one of (±1, 0), (0, ±1) is ``±x`` or ``±y`` plus a zero,
+    the same value up to the sign of a zero, which neither ``>= c_h`` nor ``> 1e-12`` can tell;
+    so is its ``c`` for the edge directions, and ``dw / c`` is only used where ``c > 1e-12``.
+    So the signs are applied directly.
     """
     size = lay.size
     far_x, far_y = size - px, size - py
@@ -355,23 +361,36 @@ def _walls(d, st: _Stack, lay: Lanes, px, py, ax, ay, t) -> None:
     near = np.flatnonzero(edge <= d.wall_reach)
     if not len(near):
         return
-    edge = edge[near]
-    x, y = ax[st.w_axis][:, near], ay[st.w_axis][:, near]
-    gate = ~(edge - 0.5 > st.w_rng)
+    x, y = ax[st.w_axis][:, near], ay[st.w_axis][:, near]  # (sensors, robots)
+    n_w, m = x.shape
+    gate = ~(edge[near] - 0.5 > st.w_rng)
     xc, ys_, yc, xs_ = x * st.w_ce, y * st.w_sh, y * st.w_ce, x * st.w_sh
-    edges = ((xc + ys_, yc - xs_), (xc - ys_, yc + xs_))
-    best = np.stack([t[k][near] for k in st.w_rows])
-    c_h, lim = st.w_ch, st.w_lim
-    for dw, axis, sign in ((px[near], 0, -1.0), (far_x[near], 0, 1.0), (py[near], 1, -1.0), (far_y[near], 1, 1.0)):
-        face = gate & ~(dw > lim)
-        facing = (x if axis == 0 else y) * sign  # exact: a sign flip
-        best = np.where(face & (facing >= c_h) & (dw < best), dw, best)
-        for ex, ey in edges:
-            c = (ex if axis == 0 else ey) * sign
-            q = dw / c
-            best = np.where(face & (c > 1e-12) & (q < best), q, best)
+    xy = np.empty((3, 2, n_w, m))  # the axis, then the two edge rays: (x, y) each
+    xy[0, 0], xy[0, 1] = x, y
+    np.add(xc, ys_, out=xy[1, 0])
+    np.subtract(yc, xs_, out=xy[1, 1])
+    np.subtract(xc, ys_, out=xy[2, 0])
+    np.add(yc, xs_, out=xy[2, 1])
+    c = xy[:, _FACE_AXIS] * _FACE_SIGN  # each face's facing term, then its two rays' c: (3, faces, sensors, robots)
+    dw = np.empty((4, 1, m))  # the four faces' distances: (faces, 1, robots)
+    dw[0, 0], dw[1, 0], dw[2, 0], dw[3, 0] = px[near], far_x[near], py[near], far_y[near]
+    face = gate & ~(dw > st.w_lim)  # (faces, sensors, robots)
+    values = np.empty((13, n_w, m))  # the start value, then (face, what) in the kernel's order: the face, its rays
+    for i, k in enumerate(st.w_rows):
+        values[0, i] = t[k][near]
+    cand = values[1:].reshape(4, 3, n_w, m)
+    cand[:, 0] = np.where(face & (c[0] >= st.w_ch) & (dw < INF), dw, INF)
+    q = dw / c[1:]
+    cand[:, 1:] = np.where(face & (c[1:] > 1e-12) & (q < INF), q, INF).transpose(1, 0, 2, 3)
+    flat = values.reshape(13, -1)
+    best = flat[np.argmin(flat, axis=0), np.arange(flat.shape[1])].reshape(n_w, m)
     for i, k in enumerate(st.w_rows):
         t[k][near] = best[i]
+
+
+#: Each wall face's sign on its axis (x, x, y, y): the kernel's normals (-1, 0), (1, 0), (0, -1), (0, 1).
+_FACE_SIGN = np.array([-1.0, 1.0, -1.0, 1.0]).reshape(4, 1, 1)
+_FACE_AXIS = np.array([0, 0, 1, 1])
 
 
 def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_all):
@@ -389,40 +408,48 @@ def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_al
     sub = np.flatnonzero(dc2 <= lay.box_far2(d.box_range))
     if not len(sub):
         return None
-    angle = np.array([tr.box_angle for tr in truths])
+    angle = np.array([tr.box_angle for tr in truths]).tolist()
     qa = qa_all[sub]
-    px, py, dcx, dcy, dc2 = px_all[sub], py_all[sub], dcx[sub], dcy[sub], dc2[sub]
+    ns = len(sub)
+    # What the edge rays read of each robot, as rows of one array (one gather for the rays):
+    # wx, wy, inside, ca, sa, nox, pox, noy, poy, px, py.
+    rows = np.empty((11, ns))
+    wx, wy, inside, ca, sa, nox, pox, noy, poy, px, py = rows
+    np.take(px_all, sub, out=px)
+    np.take(py_all, sub, out=py)
+    dcx, dcy, dc2 = dcx[sub], dcy[sub], dc2[sub]
     x, y = ax_all[:, sub][st.b_axis], ay_all[:, sub][st.b_axis]
     t = {r: t_all[r][sub] for r in st.b_t_rows}
-    ca = _map(math.cos, angle)[qa]
-    sa = _map(math.sin, angle)[qa]
-    half_box, bound, bound2, slack = lay.half_box[sub], lay.bound[sub], lay.bound2[sub], lay.slack[sub]
+    np.take(np.fromiter(map(math.cos, angle), np.float64, len(angle)), qa, out=ca)
+    np.take(np.fromiter(map(math.sin, angle), np.float64, len(angle)), qa, out=sa)
+    half_box, bound, bound2, slack = lay.box_consts[:, sub]
     ox = ca * dcx + sa * dcy
     oy = ca * dcy - sa * dcx
-    cx = np.where(ox < -half_box, -half_box, np.where(ox > half_box, half_box, ox))
-    cy = np.where(oy < -half_box, -half_box, np.where(oy > half_box, half_box, oy))
+    minus_half = -half_box
+    cx = np.where(ox < minus_half, minus_half, np.where(ox > half_box, half_box, ox))
+    cy = np.where(oy < minus_half, minus_half, np.where(oy > half_box, half_box, oy))
     vx = cx - ox
     vy = cy - oy
     dist = _map2(math.hypot, vx, vy)
-    wx = ca * vx - sa * vy
-    wy = sa * vx + ca * vy
-    inside = -BOUND_SLACK * (1.0 + dist)
-    nox, pox = -half_box - ox, half_box - ox
-    noy, poy = -half_box - oy, half_box - oy
-    in_x = (-half_box <= ox) & (ox <= half_box)
-    in_y = (-half_box <= oy) & (oy <= half_box)
+    np.subtract(ca * vx, sa * vy, out=wx)
+    np.add(sa * vx, ca * vy, out=wy)
+    np.multiply(-BOUND_SLACK, 1.0 + dist, out=inside)
+    np.subtract(minus_half, ox, out=nox)
+    np.subtract(half_box, ox, out=pox)
+    np.subtract(minus_half, oy, out=noy)
+    np.subtract(half_box, oy, out=poy)
     gap = dist - 0.5
     gate = ~(gap > st.b_reach)
     tb = np.full(gate.shape, INF)
     within = dist - slack
-    for q, (_, _, obstacle_only, _, _, _, rows, obstacles) in enumerate(d.box_cones):
+    for q, (_, _, obstacle_only, _, _, _, cone_rows, obstacles) in enumerate(d.box_cones):
         if obstacle_only:
             nearer = t[obstacles[0]] > within
             for r in obstacles[1:]:
                 nearer |= t[r] > within
             gate[q] &= nearer
-            if len(rows) == 1:
-                tb[q] = t[rows[0][0]]  # a single row starts at its reading: a ray must beat it
+            if len(cone_rows) == 1:
+                tb[q] = t[cone_rows[0][0]]  # a single row starts at its reading: a ray must beat it
     direct = gate & ((dist == 0) | (wx * x + wy * y >= dist * st.b_ch))
     rays = gate & ~direct
     if st.b_any_edge:
@@ -437,9 +464,7 @@ def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_al
     ci, si = np.nonzero(rays)  # the edge rays, on the (cone, robot)s that need them only
     if len(ci):
         tb[ci, si], qx[ci, si], qy[ci, si] = _edge_rays(
-            x[ci, si], y[ci, si], st.b_ce[ci, 0], st.b_sh[ci, 0], wx[si], wy[si], inside[si], ca[si], sa[si],
-            nox[si], pox[si], noy[si], poy[si], in_x[si], in_y[si], tb[ci, si], px[si], py[si], qx[ci, si],
-            qy[ci, si])
+            x[ci, si], y[ci, si], st.b_ce[ci, 0], st.b_sh[ci, 0], tb[ci, si], rows[:, si])
     branch = direct | rays
     seen = np.zeros((len(st.lr), len(sub)), dtype=bool)
     for q, (_, reach_k, obstacle_only, _, _, _, rows, _) in enumerate(d.box_cones):
@@ -455,13 +480,22 @@ def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_al
     return sub, seen, tb[cones], qx[cones], qy[cones]
 
 
-def _edge_rays(x, y, c_e, s_h, wx, wy, inside, ca, sa, nox, pox, noy, poy, in_x, in_y, tb, px, py, qx, qy):
+def _edge_rays(x, y, c_e, s_h, tb, rows):
     """The kernel's two edge rays of a box cone (axis ``(x, y)``) against the box: ``tb`` lowered, hit point moved.
 
+    ``rows``: ``_box``'s per-robot rows (wx, wy, inside, ca, sa, nox, pox, noy, poy, px, py).
     The kernel tests a ray only if it faces the box's nearest point (its ``inside`` test), which
     is one of the two but for a few robots: the first facing ray is tested for all at once,
     then the second for the robots where both face, after the first (the kernel's order).
+    The hit point starts at the nearest point, ``(px + wx, py + wy)``, as in ``_box``.  A robot is
+    inside the x slab, ``-half <= ox <= half``, exactly when ``nox <= 0 <= pox`` (a difference
+    of floats has the sign of the exact difference, and is zero only when they are equal).
     """
+    wx, wy, inside, ca, sa, nox, pox, noy, poy, px, py = rows
+    in_x = (nox <= 0.0) & (pox >= 0.0)
+    in_y = (noy <= 0.0) & (poy >= 0.0)
+    qx = px + wx
+    qy = py + wy
     xc, ys_, yc, xs_ = x * c_e, y * s_h, y * c_e, x * s_h
     ex0, ey0 = xc + ys_, yc - xs_
     ex1, ey1 = xc - ys_, yc + xs_
