@@ -190,6 +190,9 @@ def test_a_flipped_logic_fuse_changes_the_run_exactly_when_the_chip_disagrees(pi
     fuses[used[pick % len(used)] * 32 + col] ^= 1
     netlist = load_netlist(AGF)
     chips = chips_of(netlist, write_jedec(GAL16V8, fuses, "flipped", agf_notes()))
+    if chips.part.chip.loop is not None:  # e.g. a row of pin 19 made to read pin 19: no one value to run
+        event("a combinational loop: simulate --chip refuses the map (tests/test_pal_board_faults.py)")
+        return
     plain, chip, logic = runs(netlist, chips, seed, ticks=60)
     event("the chip disagreed" if logic.disagreeing else "the chip agreed")
     assert (chip != plain) == (logic.disagreeing > 0)

@@ -53,7 +53,7 @@ class Loop:
             nxt = self.steps[(k + 1) % len(self.steps)][0]
             text += f" -[{wire}]-> " if wire is not None else " -> "
             text += self.pin_name(nxt)
-        legend = "-[w]-> is board wire w, -> " + ("a chip's fuses" if self.refs else "the fuses")
+        legend = "A -> B: the fuses make B read A" + ("; -[w]->: board wire w" if any(w for _, w in self.steps) else "")
         return f"combinational loop through the pins, no register on it: {text} ({legend})"
 
 
