@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from itertools import chain
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -109,6 +109,25 @@ def _stack(d: _Digest) -> _Stack:
             _STACKS.clear()
         hit = _STACKS[id(d)] = _Stack(d)
     return hit
+
+
+class LaneState(NamedTuple):
+    """What moves each tick in a layout's arenas: every robot in lane order (arena after arena), every box.
+
+    :meth:`Lanes.gather` reads it from the arenas' ground truths; a batch world
+    that already holds every arena's state in one array can hand its own over
+    to :meth:`Lanes.sense_state` (one gather instead of one per arena and field).
+    A field the plan does not read may be None (``velocities``: motion rows and
+    back switches; ``command``: back switches; ``contacts``: switches).
+    """
+
+    positions: np.ndarray  # (robots, 2)
+    headings: np.ndarray  # (robots,)
+    box_position: np.ndarray  # (arenas, 2)
+    box_angle: np.ndarray  # (arenas,)
+    velocities: np.ndarray | None  # (robots, 2)
+    command: np.ndarray | None  # (robots,)
+    contacts: tuple[np.ndarray, np.ndarray, np.ndarray] | None  # (robot in lane order, nx, ny), any order
 
 
 @dataclass(frozen=True)
@@ -245,13 +264,41 @@ class Lanes:
             hit = self._far2[box_range] = (far * far)[self.q_arena]
         return hit
 
-    def sense_all(self, plan: Plan, truths: Sequence[GroundTruth]) -> np.ndarray:
+    def gather(self, plan: Plan, truths: Sequence[GroundTruth]) -> LaneState:
+        """The arenas' moving state from their ground truths (one per arena, in layout order), as ``plan`` reads it."""
+        d = _digest(plan)
+        back = any(b for _, _, b, _, _ in d.switches)
+        contacts = None
+        if d.switches:
+            rows = [tr.contacts.rows for tr in truths]  # a small world's contacts are Python rows already
+            counts = [len(r) for r in rows]
+            n_c = sum(counts)
+            flat = np.fromiter(chain.from_iterable(chain.from_iterable(rows)), dtype=np.float64, count=3 * n_c)
+            flat = flat.reshape(n_c, 3)  # (robot, nx, ny): a robot number is exact as a float
+            contacts = (flat[:, 0].astype(np.int64) + np.repeat(self.base[:-1], counts), flat[:, 1], flat[:, 2])
+        return LaneState(
+            positions=np.concatenate([tr.positions for tr in truths]),
+            headings=np.concatenate([tr.headings for tr in truths]),
+            box_position=np.concatenate([tr.box_position for tr in truths]).reshape(-1, 2),
+            box_angle=np.array([tr.box_angle for tr in truths]),
+            velocities=np.concatenate([tr.velocities for tr in truths]) if d.needs_forward else None,
+            command=np.concatenate([tr.command for tr in truths]) if back else None,
+            contacts=contacts,
+        )
+
+    def sense_state(self, plan: Plan, state: LaneState) -> np.ndarray:
         """Readings ``(len(specs), all queries)``, arena after arena (columns ``q_base[k]:q_base[k + 1]``)."""
         n_s = len(plan.specs)
         if len(self.q_robot) == 0 or n_s == 0:
             return np.zeros((n_s, len(self.q_robot)))
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            return _sense(plan, self, truths)
+            return _sense(plan, self, state)
+
+    def sense_all(self, plan: Plan, truths: Sequence[GroundTruth]) -> np.ndarray:
+        """Readings ``(len(specs), all queries)`` from the arenas' ground truths (:meth:`gather`, :meth:`sense_state`)."""
+        if len(self.q_robot) == 0 or len(plan.specs) == 0:
+            return np.zeros((len(plan.specs), len(self.q_robot)))
+        return self.sense_state(plan, self.gather(plan, truths))
 
     def sense(self, plan: Plan, truths: Sequence[GroundTruth]) -> list[np.ndarray]:
         """Readings per arena, ``(len(specs), len(idx))``: each ``sense_scalar`` of that arena alone, bit for bit."""
@@ -264,14 +311,14 @@ def sense_lanes(plan: Plan, arenas: Sequence[Arena]) -> list[np.ndarray]:
     return Lanes(arenas).sense(plan, [a.truth for a in arenas])
 
 
-def _sense(plan: Plan, lay: Lanes, truths: Sequence[GroundTruth]) -> np.ndarray:
+def _sense(plan: Plan, lay: Lanes, state: LaneState) -> np.ndarray:
     d = _digest(plan)
     st = _stack(d)
     n_q = len(lay.q_robot)
     qg = lay.q_robot
-    pos = np.concatenate([t.positions for t in truths])
+    pos = state.positions
     xs, ys = pos[:, 0].copy(), pos[:, 1].copy()
-    hs = np.concatenate([t.headings for t in truths])
+    hs = state.headings
     px, py, h = xs[qg], ys[qg], hs[qg]
     vals = np.zeros((d.n_s, n_q))
     # Axes: the kernel's ``cos(h + off)`` per distinct offset, one row each; then cos(h) itself
@@ -288,7 +335,7 @@ def _sense(plan: Plan, lay: Lanes, truths: Sequence[GroundTruth]) -> np.ndarray:
         _robots(d, st, lay, xs, ys, px, py, ax, ay, d2u, t, vals)
     if d.wall_sensors:
         _walls(d, st, lay, px, py, ax, ay, t)
-    light = _box(d, st, lay, truths, px, py, ax, ay, t) if d.box_cones else None
+    light = _box(d, st, lay, state, px, py, ax, ay, t) if d.box_cones else None
     for k, rng_k in d.nearest:
         vals[k] = _prox(t[k], rng_k)
     if d.light_groups:
@@ -297,12 +344,12 @@ def _sense(plan: Plan, lay: Lanes, truths: Sequence[GroundTruth]) -> np.ndarray:
         _shade(st, lay, xs, ys, px, py, light, d2u, vals)
     forward = None
     if d.needs_forward:
-        vel = np.concatenate([t.velocities for t in truths])
+        vel = state.velocities
         forward = (vel[qg, 0] * ax[m] + vel[qg, 1] * ay[m]) * lay.dt
         for k in d.motion_rows:
             vals[k] = forward
     if d.switches:
-        _switches(d, lay, truths, h, forward, vals)
+        _switches(d, lay, state, h, forward, vals)
     return vals
 
 
@@ -393,7 +440,7 @@ _FACE_SIGN = np.array([-1.0, 1.0, -1.0, 1.0]).reshape(4, 1, 1)
 _FACE_AXIS = np.array([0, 0, 1, 1])
 
 
-def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_all):
+def _box(d, st: _Stack, lay: Lanes, state: LaneState, px_all, py_all, ax_all, ay_all, t_all):
     """The box cones, cones as rows: obstacle rows' nearest distances lowered; for light cones, what ``_shade`` needs.
 
     Only the robots within reach of their box (the kernel's ``dc2 <= box_far2``) are computed, on
@@ -401,14 +448,14 @@ def _box(d, st: _Stack, lay: Lanes, truths, px_all, py_all, ax_all, ay_all, t_al
     row (``_Stack.lr``) sees the box, and each light cone's box distance and hit point, on ``sub``.
     """
     qa_all = lay.q_arena
-    centre = np.concatenate([tr.box_position for tr in truths]).reshape(-1, 2)
+    centre = state.box_position
     dcx = px_all - centre[qa_all, 0]
     dcy = py_all - centre[qa_all, 1]
     dc2 = dcx * dcx + dcy * dcy
     sub = np.flatnonzero(dc2 <= lay.box_far2(d.box_range))
     if not len(sub):
         return None
-    angle = np.array([tr.box_angle for tr in truths]).tolist()
+    angle = state.box_angle.tolist()
     qa = qa_all[sub]
     ns = len(sub)
     # What the edge rays read of each robot, as rows of one array (one gather for the rays):
@@ -613,25 +660,20 @@ def _shade(st: _Stack, lay: Lanes, xs, ys, px_all, py_all, light, d2u, vals) -> 
     vals[rows, cols] = vals[rows, cols] + lay.box_light[cols] * _prox(tb[li[ei], si[ei]], st.lr_rng[ri])
 
 
-def _switches(d, lay: Lanes, truths, h, forward, vals) -> None:
-    """Switch rows: pushed backward (back switches), else a contact inside the cone."""
+def _switches(d, lay: Lanes, state: LaneState, h, forward, vals) -> None:
+    """Switch rows: pushed backward (back switches), else a contact inside the cone (contacts in any order)."""
     n_q = len(h)
-    rows = [tr.contacts.rows for tr in truths]  # a small world's contacts are Python rows already
-    counts = [len(r) for r in rows]
-    n_c = sum(counts)
-    c_q = c_nx = c_ny = np.zeros(0)
-    if n_c:
-        flat = np.fromiter(chain.from_iterable(chain.from_iterable(rows)), dtype=np.float64, count=3 * n_c)
-        flat = flat.reshape(n_c, 3)  # (robot, nx, ny): a robot number is exact as a float
-        c_q = lay.where[flat[:, 0].astype(np.int64) + np.repeat(lay.base[:-1], counts)]
+    robot, c_nx, c_ny = state.contacts
+    c_q = lay.where[robot]
+    if len(c_q):
         mine = c_q >= 0
-        c_q, c_nx, c_ny = c_q[mine], flat[mine, 1], flat[mine, 2]
+        c_q, c_nx, c_ny = c_q[mine], c_nx[mine], c_ny[mine]
     cmd = None
     for k, o, back, threshold, c_h in d.switches:
         hit = np.zeros(n_q, dtype=bool)
         if back:
             if cmd is None:
-                cmd = np.concatenate([tr.command for tr in truths])[lay.q_robot]
+                cmd = state.command[lay.q_robot]
             hit = forward < np.where(cmd < 0.0, cmd, 0.0) - threshold
         if len(c_q):
             turned = h[c_q] + o
