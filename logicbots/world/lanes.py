@@ -380,12 +380,18 @@ def _robots(d, st: _Stack, lay: Lanes, xs, ys, px, py, ax, ay, d2u, t, vals) -> 
     tk = np.where(along >= dist * c_h, dist - 0.5, cut)
     for i, lim2 in st.r_narrow:  # a pair beyond a shorter sensor's reach is unseen by it (INF changes nothing)
         tk[i] = np.where(d2 > lim2, INF, tk[i])
+    # Each robot's pairs are one run of pq (pair order): its nearest per sensor is the run's minimum
+    # (exact whatever the order; no tk is -0.0, so no zero's sign to choose).
+    first = np.flatnonzero(np.concatenate(([True], pq[1:] != pq[:-1])))
+    nearest = owner = None
     for i, (k, _, _, loud, _, _, rng_k) in enumerate(d.robot_sensors):
         if loud:
             seen = tk[i] != INF
             np.add.at(vals[k], pq[seen], _prox(tk[i][seen], rng_k))  # in pair order: the kernel's sum
         else:
-            np.minimum.at(t[k], pq, tk[i])
+            if nearest is None:
+                nearest, owner = np.minimum.reduceat(tk, first, axis=1), pq[first]
+            t[k][owner] = np.minimum(t[k][owner], nearest[i])
 
 
 def _walls(d, st: _Stack, lay: Lanes, px, py, ax, ay, t) -> None:
