@@ -130,6 +130,42 @@ class LaneState(NamedTuple):
     contacts: tuple[np.ndarray, np.ndarray, np.ndarray] | None  # (robot in lane order, nx, ny), any order
 
 
+_PAIRS: dict[tuple[int, bytes], tuple] = {}
+
+
+def _arena_pair_layout(n: int, idx: np.ndarray) -> tuple:
+    """One arena's pairs in its own numbering, for ``n`` robots of which ``idx`` are asked (cached: a
+    batch has a few arena sizes and asks every robot).
+
+    ``(q, j, i, u, fwd, back, und)``: each directed pair's query and other robot (each query's
+    others in index order: the kernel's ``points[:i] + points[i + 1:]``); the unordered pairs
+    ``i < u`` with one end asked at least (a pair's squared distance is the same float from
+    either end, so it is computed once) with their two directed pairs (-1 where that end is not
+    asked); and each directed pair's unordered one.
+    """
+    key = (n, idx.tobytes())
+    hit = _PAIRS.get(key)
+    if hit is None:
+        m = len(idx)
+        j = np.tile(np.arange(n, dtype=np.int64), m)
+        q = np.repeat(np.arange(m, dtype=np.int64), n)
+        keep = j != np.repeat(idx, n)
+        q, j = q[keep], j[keep]
+        i_of = idx[q]
+        directed = np.full((n, n), -1, dtype=np.int64)
+        directed[i_of, j] = np.arange(len(q))
+        iu, ju = np.triu_indices(n, 1)
+        fwd, back = directed[iu, ju], directed[ju, iu]
+        asked = (fwd >= 0) | (back >= 0)
+        iu, ju = iu[asked], ju[asked]
+        undirected = np.full((n, n), -1, dtype=np.int64)
+        undirected[iu, ju] = undirected[ju, iu] = np.arange(len(iu))
+        if len(_PAIRS) >= 256:
+            _PAIRS.clear()
+        hit = _PAIRS[key] = (q, j, iu, ju, fwd[asked], back[asked], undirected[i_of, j])
+    return hit
+
+
 @dataclass(frozen=True)
 class Arena:
     """One world's part of a lane pass: what it senses and which of its robots ask."""
@@ -157,32 +193,20 @@ class Lanes:
         for k, a in enumerate(arenas):
             n, idx = sizes[k], np.asarray(a.idx, dtype=np.int64)
             m = len(idx)
+            b = self.base[k]
             qa.append(np.full(m, k, dtype=np.int64))
-            qg.append(idx + self.base[k])
+            qg.append(idx + b)
             if n > 1 and m:
-                # Each query's others in index order: the kernel's ``points[:i] + points[i + 1:]``.
-                j = np.tile(np.arange(n, dtype=np.int64), m)
-                q = np.repeat(np.arange(m, dtype=np.int64), n)
-                keep = j != np.repeat(idx, n)
-                pq.append(q[keep] + q0)
-                pj.append(j[keep] + self.base[k])
-                # The same pairs unordered (i < j, one end asked at least): a pair's squared
-                # distance is the same float from either end, so it is computed once.
-                i_of, j_of = idx[q[keep]], j[keep]
-                directed = np.full((n, n), -1, dtype=np.int64)
-                directed[i_of, j_of] = np.arange(len(i_of)) + p0
-                iu, ju = np.triu_indices(n, 1)
-                fwd, back = directed[iu, ju], directed[ju, iu]
-                asked = (fwd >= 0) | (back >= 0)
-                undirected = np.full((n, n), -1, dtype=np.int64)
-                undirected[iu[asked], ju[asked]] = undirected[ju[asked], iu[asked]] = np.arange(int(asked.sum())) + u0
-                ui.append(iu[asked] + self.base[k])
-                uj.append(ju[asked] + self.base[k])
-                ua.append(fwd[asked])
-                ub.append(back[asked])
-                pu.append(undirected[i_of, j_of])
-                p0 += len(i_of)
-                u0 += int(asked.sum())
+                l_q, l_j, l_i, l_u, l_fwd, l_back, l_und = _arena_pair_layout(n, idx)
+                pq.append(l_q + q0)
+                pj.append(l_j + b)
+                ui.append(l_i + b)
+                uj.append(l_u + b)
+                ua.append(np.where(l_fwd >= 0, l_fwd + p0, -1))
+                ub.append(np.where(l_back >= 0, l_back + p0, -1))
+                pu.append(l_und + u0)
+                p0 += len(l_q)
+                u0 += len(l_i)
             q0 += m
         empty = np.zeros(0, dtype=np.int64)
         self.q_arena = qa = np.concatenate(qa) if qa else empty
