@@ -21,11 +21,15 @@ whole-array functions might do differently is not used: cosines, sines and
 ``hypot`` are Python's own (``map(math.cos, ...)``; numpy's ``hypot``
 differs from ``math.hypot`` in the last bit about once in 160 calls here,
 and its trigonometry may use vendor SIMD code on other processors), minima
-are exact whatever the order, and the one sum (acoustic loudness) is taken
-with ``np.add.at``, which adds in index order, the kernel's order.  The
-kernel's early-outs are kept as masks where they gate a value, so a skipped
-branch is skipped here too.  The tests hold this module against
-``sense_scalar`` with ``array_equal``.
+are exact whatever the order (and where the kernel keeps the first of equal
+values, ``argmin``'s first minimum does), and the one sum (acoustic loudness)
+is taken with ``np.add.at``, which adds in index order, the kernel's order.
+The kernel's early-outs are kept as masks where they gate a value, so a
+skipped branch is skipped here too.  What is computed once and reused gives
+the same float every time it is read: a pair's squared distance from either
+end, and a robot's cosines while its heading keeps its bits from one pass to
+the next (most robots of a batch drive straight or stand).  The tests hold
+this module against ``sense_scalar`` with ``array_equal``.
 """
 
 from __future__ import annotations
@@ -50,6 +54,7 @@ def _map(fn, a: np.ndarray) -> np.ndarray:
 
 
 def _map2(fn, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``fn`` (``math.hypot``) of every pair of elements, in Python floats."""
     return np.fromiter(map(fn, a.tolist(), b.tolist()), dtype=np.float64, count=len(a))
 
 
