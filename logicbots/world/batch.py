@@ -48,7 +48,7 @@ from ..ir import SensorSpec
 from .backends import ScalarDrive, ScalarSensing
 from .chipmunk import Channel, step_space
 from .contacts import BodyCodes, new_pairs, touching
-from .lanes import Arena, Lanes
+from .lanes import Arena, Lanes, LaneState
 from .sensing import ContactSet, Plan
 from .world import _ANGLE, _ARB, _POS, _STATE, _VEL, World
 
@@ -232,24 +232,30 @@ class BatchWorld:
     def step(self) -> None:
         """One tick of every arena still in the batch, each in its own Space, read back as one.
 
-        Each arena's velocities are written, its Space stepped (as ``World.step``
-        does), then every arena's bodies and arbiters are read into one buffer
-        each; a world's arrays are views of this tick's fresh state array, as
-        alone, and contacts and new collisions are found for all arenas at once
-        (:mod:`.contacts`).  An arena whose world sets bodies one by one steps itself.
+        Arena after arena, its velocities are written, its Space stepped (as
+        ``World.step`` does) and its bodies and arbiters appended to one buffer
+        each, while its memory is in cache; then a world's arrays are views of
+        this tick's fresh state array, as alone, and contacts and new collisions
+        are found for all arenas at once (:mod:`.contacts`).  An arena whose
+        world sets bodies one by one steps itself.
         """
         m = self._membership()
-        worlds = self.worlds
-        vel = self._vel_ch
+        vel, state, arbiters = self._vel_ch, self._state_ch, self._arb_ch
+        state.clear()
+        arbiters.clear()
+        ints, ends = arbiters.ints, []
         for w, start, substeps, h in m.steps:
             space = w.space
             vel.set_bodies(space, start)
             for _ in range(substeps):
                 step_space(space, h)
+            state.get_bodies(space)
+            arbiters.get_arbiters(space)
+            ends.append(ints.num)
         for k in m.own_step:
-            worlds[k].step()
+            self.worlds[k].step()
         if m.fast:
-            self._read(m)
+            self._read(m, ends)
         self.tick += 1
 
     # ------------------------------------------------------------ physics
@@ -281,9 +287,13 @@ class BatchWorld:
                                      + [np.zeros(0, np.int64)])
         self._members: _Members | None = None
         self._state = np.zeros((at, 6))
+        self._contact_rows: tuple | None = None  # this tick's (robot, nx, ny, arena) of every arena read (``_read``)
         m = self._membership()
         if m.fast:  # the state every world holds now, for the first drive
-            self._state = self._read_bodies(m)
+            self._state_ch.clear()
+            for w in m.fast:
+                self._state_ch.get_bodies(w.space)
+            self._state = self._state_array(m)
 
     def _membership(self) -> "_Members":
         """Who is stepped, read and driven how, remade when arenas leave."""
@@ -291,24 +301,26 @@ class BatchWorld:
             self._members = _Members(self)
         return self._members
 
-    def _read_bodies(self, m: "_Members") -> np.ndarray:
-        """Every bulk arena's ``_STATE`` rows, a fresh array laid out as ``_vel`` (rows of arenas not read: undefined)."""
-        ch = self._state_ch
-        ch.clear()
-        for w in m.fast:
-            ch.get_bodies(w.space)
-        got = ch.float_array().reshape(-1, 6)
+    def _state_array(self, m: "_Members") -> np.ndarray:
+        """The state channel's rows (every bulk arena's, read in order) as a fresh array laid out as ``_vel``.
+
+        An arena not read (it has left) keeps its rows of the last state: a lane pass may still read it.
+        """
+        got = self._state_ch.float_array().reshape(-1, 6)
         if len(got) != m.n_rows:
             raise RuntimeError("an arena's Space holds other bodies than its World built")
         if m.rows is None:
             return got.copy()
-        st = np.empty((len(self._vel), 6))
+        st = self._state.copy()
         st[m.rows] = got
         return st
 
-    def _read(self, m: "_Members") -> None:
-        """This tick's state and contacts of every bulk arena, as each ``World._read_state`` reads its own."""
-        st = self._state = self._read_bodies(m)
+    def _read(self, m: "_Members", ends: list[int]) -> None:
+        """This tick's state and contacts of every bulk arena, as each ``World._read_state`` reads its own.
+
+        ``ends``: the arbiter channel's integer count after each arena's arbiters.
+        """
+        st = self._state = self._state_array(m)
         if m.rows is None:
             self._vel[:] = st[:, 3:6]
         else:
@@ -319,11 +331,6 @@ class BatchWorld:
             w.tick += 1
             w.box_path.append(w._box_xy)
         ch = self._arb_ch
-        ch.clear()
-        ends = []
-        for w in m.fast:
-            ch.get_arbiters(w.space)
-            ends.append(ch.ints.num)
         ints = np.frombuffer(ch.int_bytes(), dtype=np.uintp).reshape(-1, 3)
         arena = np.repeat(m.fast_k, np.diff(np.array([0] + ends)) // 3)
         robot, nx, ny, row_arena, keys = touching(self._codes, ints, ch.float_array().reshape(-1, 2), arena)
@@ -333,6 +340,7 @@ class BatchWorld:
             per = np.bincount(new // self._codes.span, minlength=len(self.worlds))
             for k in np.flatnonzero(per).tolist():
                 self.worlds[k].collisions += int(per[k])
+        self._contact_rows = (robot, nx, ny, row_arena)
         stops = np.searchsorted(row_arena, m.fast_k, side="right").tolist()
         rows = list(zip(robot.tolist(), nx.tolist(), ny.tolist()))
         a = 0
@@ -409,6 +417,7 @@ class _Pass:
         self._offset: dict[int, int] = {}
         self._tick = -1
         self._block = np.zeros(0)
+        self._rows: tuple | None = None  # ``_gather``'s rows of the batch's state, for this layout
 
     def want(self, arenas: Sequence[int]) -> None:
         """Arenas to read from the next computation on."""
@@ -429,15 +438,62 @@ class _Pass:
             self._lanes = Lanes([Arena(w.truth(), w.ambient, np.arange(w.n_robots)) for w in worlds])
             self._offset = {k: int(self._lanes.q_base[i]) for i, k in enumerate(self.arenas)}
             self._tick = -1
+            self._rows = None
         return self._lanes
 
     def block(self, batch: "BatchWorld") -> np.ndarray:
         """Readings of every robot of the pass's arenas this tick, ``(len(specs), robots)``, before noise."""
         if self._tick != batch.tick or self._lanes is None:
             lanes = self._layout(batch)
-            self._block = lanes.sense_all(self.plan, [batch.worlds[k].truth() for k in self.arenas])
+            state = self._gather(batch, lanes)
+            if state is None:
+                self._block = lanes.sense_all(self.plan, [batch.worlds[k].truth() for k in self.arenas])
+            else:
+                self._block = lanes.sense_state(self.plan, state)
             self._tick = batch.tick
         return self._block
+
+    def _gather(self, batch: "BatchWorld", lanes: Lanes) -> LaneState | None:
+        """The arenas' moving state from the batch's own state array and contact rows, in lane order.
+
+        What ``Lanes.gather`` reads from every arena's ground truth, the same
+        values, in one indexing per field instead of one per arena and field.
+        None when the batch has not read every arena itself (before its first
+        step, or an arena that steps itself).  An arena that has left reads its
+        last state and no contacts: its readings are zeroed (``sense``), and a
+        robot's readings depend on its own arena only.
+        """
+        if batch._contact_rows is None:
+            return None
+        if self._rows is None:
+            row0 = [batch._row0[k] for k in self.arenas]
+            if any(r < 0 for r in row0):
+                self._rows = ()
+            else:
+                sizes = [batch.worlds[k].n_robots for k in self.arenas]
+                lane_of = np.full(len(batch.worlds), -1, dtype=np.int64)
+                lane_of[self.arenas] = lanes.base[:-1]
+                self._rows = (np.concatenate([r + 1 + np.arange(n) for r, n in zip(row0, sizes)] + [np.zeros(0, np.int64)]),
+                              np.array(row0, dtype=np.int64), lane_of)
+        if not self._rows:
+            return None
+        robot_rows, box_rows, lane_of = self._rows
+        robots, boxes = batch._state[robot_rows], batch._state[box_rows]
+        robot, nx, ny, arena = batch._contact_rows
+        base = lane_of[arena]
+        mine = base >= 0
+        if not mine.all():
+            robot, nx, ny, base = robot[mine], nx[mine], ny[mine], base[mine]
+        back = self.plan.switch_back.any()
+        return LaneState(
+            positions=robots[:, _POS].copy(),
+            headings=robots[:, _ANGLE].copy(),
+            box_position=boxes[:, _POS].copy(),
+            box_angle=boxes[:, _ANGLE].copy(),
+            velocities=robots[:, 3:5].copy(),
+            command=np.concatenate([batch.worlds[k].command for k in self.arenas]) if back else None,
+            contacts=(robot + base, nx, ny),
+        )
 
 
 class _LaneGroup:

@@ -73,7 +73,9 @@ def touching(
     nx = np.stack([normal[:, 0], -normal[:, 0]], axis=1).ravel()[side]
     ny = np.stack([normal[:, 1], -normal[:, 1]], axis=1).ravel()[side]
     row_arena = np.repeat(arb, 2)[side]
-    keys = np.unique(arb * codes.span + np.minimum(a, b) * (n + 2) + np.maximum(a, b))
+    keys = np.sort(arb * codes.span + np.minimum(a, b) * (n + 2) + np.maximum(a, b))
+    if len(keys) > 1:  # np.unique, without its hash table (slower here for a few hundred keys)
+        keys = keys[np.concatenate([[True], keys[1:] != keys[:-1]])]
     return robot, nx, ny, row_arena, keys
 
 
