@@ -29,7 +29,7 @@ import numpy as np
 
 from .errors import NetlistError
 from .ir import Netlist
-from .sim.compiled import Evaluator, draw_random_bits
+from .sim.compiled import Evaluator, draw_random_bits, draw_random_bits_runs
 from .sim.interpreter import Interpreter
 from .world import Scenario, World
 
@@ -283,9 +283,7 @@ def random_bits(netlist: Netlist, world: TickWorld, robots: np.ndarray) -> np.nd
     runs = world.generators(robots)
     if len(runs) == 1 and runs[0][0] is not None:
         return draw_random_bits(netlist, runs[0][0], runs[0][1])
-    return np.concatenate(
-        [draw_random_bits(netlist, rng, n) if rng is not None else np.zeros((len(netlist.rand_nets), n), dtype=bool)
-         for rng, n in runs], axis=1)
+    return draw_random_bits_runs(netlist, runs)
 
 
 class Simulation:

@@ -6,6 +6,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from logicbots.batched import run_trials_batched
 from logicbots.experiment import run_trial
@@ -152,3 +154,20 @@ def test_an_arbiters_rom_holds_the_truth_table_of_its_net_file(quality, seed, tm
     assert tuple(table.result_names) == shape.outputs and tuple(table.source_names) == shape.inputs
     words = rom_words(a).reshape(len(shape.outputs), shape.addresses)
     assert np.array_equal(words, table.columns().astype(bool))
+
+
+@given(st.lists(st.tuples(st.integers(1, 9), st.booleans(), st.integers(0, 2**32 - 1)), min_size=1, max_size=6))
+@settings(max_examples=60, deadline=None)
+def test_random_bits_of_many_runs_are_each_runs_own_draws(runs):
+    # The batch draws every arena's random bits into one buffer; each must be the bits, and leave
+    # the generator where, drawing alone would (an idle run: zeros, nothing drawn).
+    from logicbots.sim.compiled import draw_random_bits, draw_random_bits_runs
+
+    netlist = load_netlist(SUB)
+    ours = [(np.random.default_rng(seed), n, idle) for n, idle, seed in runs]
+    alone = [(np.random.default_rng(seed), n, idle) for n, idle, seed in runs]
+    got = draw_random_bits_runs(netlist, [(None if idle else g, n) for g, n, idle in ours])
+    want = np.concatenate([np.zeros((len(netlist.rand_nets), n), dtype=bool) if idle else draw_random_bits(netlist, g, n)
+                           for g, n, idle in alone], axis=1)
+    assert np.array_equal(got, want)
+    assert [g.random() for g, _, _ in ours] == [g.random() for g, _, _ in alone]

@@ -94,6 +94,52 @@ def draw_random_bits(netlist: Netlist, rng: np.random.Generator, lanes: int) -> 
     return rng.random((len(p), lanes)) < p
 
 
+def draw_random_bits_runs(
+    netlist: Netlist, runs: Sequence[tuple[np.random.Generator | None, int]]
+) -> np.ndarray:
+    """:func:`draw_random_bits` for consecutive runs of lanes, each from its own generator, as one array.
+
+    ``runs``: ``(generator, lanes)`` each; a run whose generator is None is
+    idle (its bits are 0 and nothing is drawn).  Each generator fills its
+    run's block of one buffer with the same doubles, in the same order, as
+    ``rng.random((n_rand, lanes))`` alone would, and one gather and one
+    comparison make every run's bits: the same bits as drawing run by run,
+    at one numpy call per run instead of four.
+    """
+    p = _rand_probabilities(netlist)
+    counts = tuple(n for _, n in runs)
+    if not len(p):
+        return np.zeros((0, sum(counts)), dtype=bool)
+    flat = np.empty(len(p) * sum(counts))
+    at = 0
+    for rng, n in runs:
+        block = flat[at:at + len(p) * n]
+        if rng is None:
+            block.fill(1.0)  # never below a probability (<= 1): an idle run's bits are 0
+        else:
+            rng.random(out=block)
+        at += len(p) * n
+    return flat[_run_gather(len(p), counts)] < p
+
+
+_GATHER: dict[tuple[int, tuple[int, ...]], np.ndarray] = {}
+
+
+def _run_gather(n_rand: int, counts: tuple[int, ...]) -> np.ndarray:
+    """Indices ``(n_rand, sum(counts))`` into run-major blocks of C-ordered ``(n_rand, count)`` draws (cached)."""
+    key = (n_rand, counts)
+    hit = _GATHER.get(key)
+    if hit is None:
+        if len(_GATHER) >= 64:
+            _GATHER.clear()
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+        lane_run = np.repeat(np.arange(len(counts)), counts)
+        within = np.arange(sum(counts)) - starts[lane_run]
+        width = np.asarray(counts, dtype=np.intp)[lane_run]
+        hit = _GATHER[key] = n_rand * starts[lane_run] + np.arange(n_rand)[:, None] * width + within
+    return hit
+
+
 _RAND_P: dict[int, tuple[Netlist, np.ndarray]] = {}
 
 

@@ -68,7 +68,9 @@ class Measures:
         self.base = np.asarray(base, dtype=np.int64)
         sizes = np.diff(self.base)
         arena_of = np.repeat(np.arange(len(worlds)), sizes)
-        self.events = [{n: 0 for n in EVENT_NETS if any(n in event_names(nl) for nl in nls)} for nls in arena_netlists]
+        # Per arena: the event nets its netlists have (its result's keys), and counts of every EVENT_NETS column.
+        self.event_keys = [[n for n in EVENT_NETS if any(n in event_names(nl) for nl in nls)] for nls in arena_netlists]
+        self.events = np.zeros((len(worlds), len(EVENT_NETS)), dtype=np.int64)
         self.at_fig6: list[float | None] = [None] * len(worlds)
         self.cyclic = np.zeros(len(worlds), dtype=np.int64)
         self.windows = np.zeros(len(worlds), dtype=np.int64)
@@ -79,16 +81,26 @@ class Measures:
         self.arena_of = arena_of
         self.controllers = list(controllers)
         self.names = [event_names(c.netlist) for c in controllers]
+        self.columns = [np.array([EVENT_NETS.index(n) for n in names], dtype=np.intp) for names in self.names]
         self.lane_arena = [arena_of[c.robots] for c in controllers]
-        self.runs_in = [set(np.unique(a).tolist()) for a in self.lane_arena]  # arenas with lanes in each
         self.previous: list[np.ndarray | None] = [None] * len(controllers)
+        self._live: tuple[tuple[int, ...], np.ndarray, np.ndarray] | None = None  # live arenas, their rows, lanes' liveness
 
     def _rows(self, live: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
         """The batch rows of the ``live`` arenas' robots and their positions now."""
         if len(self.worlds) == 1:
             return np.arange(len(self.start)), self.worlds[0].positions
-        rows = np.concatenate([np.arange(self.base[k], self.base[k + 1]) for k in live])
-        return rows, np.concatenate([self.worlds[k].positions for k in live]).reshape(-1, 2)
+        return self._live_rows(live), np.concatenate([self.worlds[k].positions for k in live]).reshape(-1, 2)
+
+    def _live_rows(self, live: Sequence[int]) -> np.ndarray:
+        """The rows of the ``live`` arenas (remade only when an arena has left)."""
+        key = tuple(live)
+        if self._live is None or self._live[0] != key:
+            rows = np.concatenate([np.arange(self.base[k], self.base[k + 1]) for k in live]) if live else np.zeros(0, np.intp)
+            alive = np.zeros(len(self.worlds), dtype=bool)
+            alive[list(live)] = True
+            self._live = (key, rows, alive)
+        return self._live[1]
 
     def tick(self, record: TickRecord, live: Sequence[int], tick: int) -> None:
         """One tick of the ``live`` arenas (those that stepped), now at ``tick``."""
@@ -109,14 +121,14 @@ class Measures:
         for c_k, (c, pr) in enumerate(zip(self.controllers, record.probes)):
             now = pr[len(c.behavior_nets):len(c.behavior_nets) + len(self.names[c_k])]
             before = self.previous[c_k] if self.previous[c_k] is not None else np.zeros_like(now)
-            names = self.names[c_k]
-            if names and len(c.robots):
-                per_arena = np.zeros((len(self.worlds), len(names)), dtype=np.int64)
-                np.add.at(per_arena, self.lane_arena[c_k], (now & ~before).T.astype(np.int64))
-                for k in live:
-                    if k in self.runs_in[c_k]:
-                        for name, count in zip(names, per_arena[k].tolist()):
-                            self.events[k][name] += count
+            if len(self.names[c_k]) and len(c.robots):
+                arenas = self.lane_arena[c_k]
+                rising = now & ~before
+                if len(self.worlds) > 1:  # a lane of an arena that has left counts nothing
+                    self._live_rows(live)
+                    rising &= self._live[2][arenas]
+                for col, row in zip(self.columns[c_k], rising):
+                    self.events[:, col] += np.bincount(arenas, weights=row, minlength=len(self.worlds)).astype(np.int64)
             self.previous[c_k] = now.copy()
         if tick == FIG6_STEPS:
             for k in live:
@@ -143,7 +155,7 @@ class Measures:
             "box_displacement": round(w.box_displacement, 6),
             "box_displacement_at_404": round(at if at is not None else w.box_displacement, 6),
             "collisions": int(w.collisions),
-            "events": dict(self.events[k]),
+            "events": {n: int(self.events[k, EVENT_NETS.index(n)]) for n in self.event_keys[k]},
             "cyclic_windows": int(self.cyclic[k]),
             "windows": int(self.windows[k]),
         } | ({"chips": [Path(c).name for c in chips], "chip_disagreements": chip_disagreements} if chips else {}) | (
