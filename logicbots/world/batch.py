@@ -130,7 +130,14 @@ class BatchWorld:
 
     def generators(self, robots: np.ndarray) -> list[tuple[np.random.Generator | None, int]]:
         """Each arena's own generator for its run of ``robots``; None for an arena that has left."""
-        return [(self.worlds[k].rng if self.active[k] else None, s.stop - s.start) for k, s, _ in self.split(robots)]
+        m = self._membership()  # remade when an arena leaves: the cache below lives as long
+        hit = m.generators.get(id(robots))
+        if hit is None or hit[0] is not robots:
+            runs = [(self.worlds[k].rng if self.active[k] else None, s.stop - s.start) for k, s, _ in self.split(robots)]
+            if len(m.generators) >= 64:
+                m.generators.clear()
+            hit = m.generators[id(robots)] = (robots, runs)
+        return hit[1]
 
     def sense(self, specs: Sequence[SensorSpec], robots: np.ndarray | None = None) -> np.ndarray:
         """Readings ``(len(specs), len(robots))``: each arena's as it senses alone, noise from its own generator."""
@@ -325,11 +332,6 @@ class BatchWorld:
             self._vel[:] = st[:, 3:6]
         else:
             self._vel[m.rows] = st[m.rows, 3:6]
-        boxes = st[m.box_rows][:, [_POS.start, _POS.start + 1, _ANGLE]].tolist()
-        for (w, r0, r1), (x, y, a) in zip(m.spans, boxes):
-            w._take_state(st[r0:r1], x, y, a)
-            w.tick += 1
-            w.box_path.append(w._box_xy)
         ch = self._arb_ch
         ints = np.frombuffer(ch.int_bytes(), dtype=np.uintp).reshape(-1, 3)
         arena = np.repeat(m.fast_k, np.diff(np.array([0] + ends)) // 3)
@@ -341,11 +343,15 @@ class BatchWorld:
             for k in np.flatnonzero(per).tolist():
                 self.worlds[k].collisions += int(per[k])
         self._contact_rows = (robot, nx, ny, row_arena)
+        # Each world's contacts as arrays (a lane pass reads the batch's rows above, not these).
         stops = np.searchsorted(row_arena, m.fast_k, side="right").tolist()
-        rows = list(zip(robot.tolist(), nx.tolist(), ny.tolist()))
+        boxes = st[m.box_rows][:, [_POS.start, _POS.start + 1, _ANGLE]].tolist()
         a = 0
-        for w, as_rows, b in zip(m.fast, m.as_rows, stops):
-            w.contacts = ContactSet.of_rows(rows[a:b]) if as_rows else ContactSet(robot[a:b], nx[a:b], ny[a:b])
+        for (w, r0, r1), (x, y, angle), b in zip(m.spans, boxes, stops):
+            w._take_state(st[r0:r1], x, y, angle)
+            w.tick += 1
+            w.box_path.append(w._box_xy)
+            w.contacts = ContactSet(robot[a:b], nx[a:b], ny[a:b])
             a = b
 
     def _hand_back_pairs(self, k: int) -> None:
@@ -355,6 +361,12 @@ class BatchWorld:
         w = self.worlds[k]
         w._pairs_prev = mine - k * span
         w._pairs_prev_keys = None
+
+
+def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """``concatenate([arange(s, s + n) for s, n in zip(starts, lengths)])`` in a few calls (int64)."""
+    ends = np.cumsum(lengths)
+    return np.repeat(starts - (ends - lengths), lengths) + np.arange(ends[-1] if len(ends) else 0, dtype=np.int64)
 
 
 class _Members:
@@ -376,14 +388,13 @@ class _Members:
         fast_k = [k for k in live if row0[k] >= 0]
         self.fast = [batch.worlds[k] for k in fast_k]
         self.fast_k = np.array(fast_k, dtype=np.int64)
-        self.as_rows = [batch._lanes[k] for k in fast_k]
         self.steps = [(w, 3 * row0[k], w.scenario.physics.substeps, w.dt / w.scenario.physics.substeps)
                       for k, w in zip(fast_k, self.fast)]
         self.spans = [(w, row0[k], row0[k] + len(w._body_ids)) for k, w in zip(fast_k, self.fast)]
         self.n_rows = sum(r1 - r0 for _, r0, r1 in self.spans)
-        self.rows = None if self.n_rows == len(batch._vel) else np.concatenate(
-            [np.arange(r0, r1) for _, r0, r1 in self.spans] + [np.zeros(0, np.int64)])
         self.box_rows = np.array([r0 for _, r0, _ in self.spans], dtype=np.int64)
+        self.rows = None if self.n_rows == len(batch._vel) else _ranges(
+            self.box_rows, np.array([r1 - r0 for _, r0, r1 in self.spans], dtype=np.int64))
         self.own_step = [k for k in live if row0[k] < 0]
         scalar = [k for k in live if row0[k] >= 0 and isinstance(batch.worlds[k].driver, ScalarDrive)]
         together = set(scalar)
@@ -392,13 +403,13 @@ class _Members:
         sizes = [w.n_robots for w in worlds]
         cuts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64).tolist()
         self.driven = [(w, a, b) for w, a, b in zip(worlds, cuts[:-1], cuts[1:])]
-        none = np.zeros(0, np.int64)
-        self.drive_rows = np.concatenate([np.arange(batch.base[k], batch.base[k + 1]) for k in scalar] + [none])
-        self.head_rows = np.concatenate([row0[k] + 1 + np.arange(w.n_robots) for k, w in zip(scalar, worlds)] + [none])
-        self.ctrl_rows = np.concatenate([row0[k] + 1 + w.n_robots + np.arange(w.n_robots)
-                                         for k, w in zip(scalar, worlds)] + [none])
+        first, n = np.array([row0[k] for k in scalar], dtype=np.int64), np.array(sizes, dtype=np.int64)
+        self.drive_rows = _ranges(batch.base[np.array(scalar, dtype=np.int64)], n)
+        self.head_rows = _ranges(first + 1, n)
+        self.ctrl_rows = _ranges(first + 1 + n, n)
         self.dt = np.repeat([w.dt for w in worlds], sizes)
         self.axle = np.repeat([w.scenario.robot.axle for w in worlds], sizes)
+        self.generators: dict[int, tuple[np.ndarray, list]] = {}  # ``BatchWorld.generators``, by identity of robots
 
 
 class _Pass:
