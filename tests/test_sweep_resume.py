@@ -45,8 +45,9 @@ def test_kill_9_mid_sweep_then_resume_gives_the_uninterrupted_rows(tmp_path, cap
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC)
     killed, whole = tmp_path / "killed.sqlite", tmp_path / "whole.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(killed), "--workers", "2"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # --batch 1: trials committed one by one, so the kill lands between rows (batched: the test below).
+    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(killed), "--workers", "2",
+                             "--batch", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while committed_rows(killed) < 3 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
@@ -67,8 +68,8 @@ def test_sigterm_keeps_the_finished_trials_and_says_how_to_go_on(tmp_path):
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC)
     out = tmp_path / "r.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2",
+                             "--batch", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
     while committed_rows(out) < 1 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
@@ -151,3 +152,6 @@ def test_a_batched_worker_killed_mid_batch_is_one_error_line_and_the_rows_are_ke
     assert kept < TOTAL
     assert main(["sweep", str(spec), "-o", str(out), "--resume", "--workers", "2"]) == 0
     assert f"{TOTAL} trials ({TOTAL - kept} run now" in capsys.readouterr().err
+    whole = tmp_path / "whole.sqlite"
+    assert main(["sweep", str(spec), "-o", str(whole), "--workers", "1"]) == 0
+    assert without(read_rows(out), "id", "wall_time") == without(read_rows(whole), "id", "wall_time")
