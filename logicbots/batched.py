@@ -72,12 +72,13 @@ class _Trial:
 
 def _held(trials: Sequence[_Trial], netlist: Netlist, lanes: np.ndarray, arena_of: np.ndarray) -> dict | None:
     """The ROM pins' values over a controller's lanes: each lane its arena's arbiter (None: no ROM)."""
-    shape = next((t.rom[0] for t in trials if t.rom is not None and any(nl is netlist for nl in t.netlists)), None)
+    mine = [t.rom is not None and any(nl is netlist for nl in t.netlists) for t in trials]
+    shape = next((t.rom[0] for t, m in zip(trials, mine) if m), None)
     if shape is None or shape.pins[0] not in {i.name for i in netlist.inputs}:
         return None
     table = np.zeros((len(trials), len(shape.pins)), dtype=bool)
-    for k, t in enumerate(trials):
-        if t.rom is not None:
+    for k, (t, m) in enumerate(zip(trials, mine)):
+        if m:  # only the arenas running this netlist: another ROM netlist may have another shape
             table[k] = t.rom[1]
     return dict(zip(shape.pins, table[arena_of[lanes]].T))
 

@@ -69,7 +69,7 @@ def sweep(out: Path) -> list[str]:
 
 
 @pytest.mark.parametrize(("send", "status", "message"), [
-    ("term", STATUS_TERMINATED, "terminated (SIGTERM): an output not finished keeps its old file\n"),
+    ("term", STATUS_TERMINATED, "terminated (SIGTERM): a file not finished keeps its old contents; a sweep's results keep every finished trial\n"),
     ("int", STATUS_INTERRUPTED, "interrupted\n"),
 ])
 def test_a_stopped_experiment_ends_its_workers_and_writes_nothing(tmp_path, send, status, message):

@@ -101,7 +101,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print("interrupted", file=sys.stderr)
             status = STATUS_INTERRUPTED
         except Terminated:
-            print("terminated (SIGTERM): an output not finished keeps its old file", file=sys.stderr)
+            print("terminated (SIGTERM): a file not finished keeps its old contents; a sweep's results keep every finished trial",
+                  file=sys.stderr)
             status = STATUS_TERMINATED
         except BrokenPipeError:
             _drop_stdout()

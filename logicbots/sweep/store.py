@@ -17,7 +17,8 @@ it is the one output not written whole by temp file and rename
 Columns: ``cell`` (the cell's canonical JSON, :func:`~logicbots.sweep.grid.cell_key`),
 ``trial``, ``seed``, one column per axis (``netlist``, ``robots``, then each
 scenario key path, e.g. ``"box.friction"``), ``finished``, ``steps``,
-``box_travel``, ``events`` (JSON), ``wall_time`` (seconds in the worker),
+``box_travel``, ``events`` (JSON), ``wall_time`` (seconds in the worker: the trial's own, or batched
+(:class:`~logicbots.sweep.executors.Batched`) from its batch's start to its end),
 ``code_version`` (:func:`logicbots.provenance.code_version`) and ``result``
 (the whole :func:`~logicbots.sweep.trial.run_trial` dict as JSON).
 """

@@ -3,7 +3,9 @@
 :func:`run_trial` is the sweep's unit of work: a plain function of plain
 arguments (paths, numbers, :class:`~logicbots.world.overrides.Override`
 values) that returns a plain dict, so a process pool or a Dask worker can
-run it and the same arguments give the same dict on any of them.
+run it and the same arguments give the same dict on any of them (the paths
+name files the worker must find there: on another host, the same files at
+the same paths, and the same pinned pymunk).
 """
 
 from __future__ import annotations
