@@ -37,7 +37,7 @@ the jobs over processes to use more cores (every trial is independent:
 from __future__ import annotations
 
 import os
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
@@ -105,8 +105,8 @@ class _Batch:
                               world=w, held=held)
         self.measures = Measures(w.worlds, [t.netlists for t in trials], self.sim.controllers, w.base)
 
-    def run(self) -> Iterator[tuple[_Trial, dict]]:
-        """Tick until every trial has finished, yielding each with its result as it does."""
+    def run(self, on_tick: Callable[[int], None] | None = None) -> Iterator[tuple[_Trial, dict]]:
+        """Tick until every trial has finished, yielding each with its result as it does; ``on_tick(tick)`` after each tick."""
         w = self.world
         done = [k for k, t in enumerate(self.trials) if t.steps <= 0]
         w.retire(done)
@@ -116,14 +116,22 @@ class _Batch:
             live = np.flatnonzero(w.active).tolist()
             record = self.sim.tick()
             self.measures.tick(record, live, w.tick)
+            if on_tick:
+                on_tick(w.tick)
             done = [k for k in live if self.trials[k].world.finished or self.trials[k].world.tick >= self.trials[k].steps]
             w.retire(done)
             for k in done:
                 yield self.trials[k], self.measures.result(k, self.trials[k].job)
 
 
-def run_trials_batched(jobs: Sequence[dict], batch: int = BATCH) -> Iterator[tuple[int, dict]]:
-    """``(position in jobs, run_trial result)`` for every job, each as its trial finishes; see the module docstring."""
+def run_trials_batched(
+    jobs: Sequence[dict], batch: int = BATCH, on_tick: Callable[[int], None] | None = None
+) -> Iterator[tuple[int, dict]]:
+    """``(position in jobs, run_trial result)`` for every job, each as its trial finishes; see the module docstring.
+
+    ``on_tick(tick)`` is called after every tick of a batch (for progress: a
+    batch ends by its step limit at the latest).
+    """
     if batch < 1:
         raise ValueError(f"batch must be >= 1, got {batch}")
     for job in jobs:
@@ -163,7 +171,7 @@ def run_trials_batched(jobs: Sequence[dict], batch: int = BATCH) -> Iterator[tup
 
     def flush(key: tuple) -> Iterator[tuple[int, dict]]:
         positions = waiting.pop(key)
-        for t, result in _Batch([trial(p) for p in positions]).run():
+        for t, result in _Batch([trial(p) for p in positions]).run(on_tick):
             yield t.position, result
 
     for position, job in enumerate(jobs):

@@ -205,3 +205,15 @@ def test_a_results_file_records_its_versions_and_refuses_to_resume_under_another
     capsys.readouterr()
     assert main(["sweep", str(spec_file), "-o", str(out), "--resume", "--workers", "1"]) == 1
     assert f"pymunk 7.3.1 -> {provenance()['pymunk']}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_batches_report_their_work_done_as_they_tick(spec_file, workers):
+    # What the progress bar follows when batched: the batches' ticks over their step limits, over all
+    # shares, rising to 1.0 (the trials themselves come in bursts, the slow ones last).
+    spec = parse_spec(SPEC, str(spec_file))
+    executor = Batched(workers, batch=3)
+    seen: list[float] = []
+    executor.on_work = seen.append
+    assert len(list(executor.run(spec.grid.jobs()))) == 8
+    assert seen and seen[-1] == 1.0 and all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))

@@ -119,12 +119,27 @@ def _executor(args: argparse.Namespace) -> Iterator[Executor]:
 
 
 def _run(todo: list, store: Store, executor: Executor, earlier: int, total: int) -> None:
-    """Record the trials with a progress bar on a terminal: done of total, failures, rate, ETA."""
+    """Record the trials with a progress bar on a terminal: done of total, failures, rate, ETA.
+
+    Batched, the bar and the ETA follow the batches' ticks (``Batched.on_work``),
+    redrawn as they go, rather than the trials done, which come in bursts.
+    """
     bar = Progress(len(todo), "sweep")
     note = f"of {total} ({earlier} before)" if earlier else ""
+    now = {"done": 0, "failures": 0, "work": None}
+
+    def draw() -> None:
+        bar.update(now["done"], f"{now['failures']} not finished {note}".rstrip(), now["work"])
 
     def update(done: int, failures: int) -> None:
-        bar.update(done, f"{failures} not finished {note}".rstrip())
+        now.update(done=done, failures=failures)
+        draw()
 
+    def work(fraction: float) -> None:
+        now["work"] = fraction
+        draw()
+
+    if isinstance(executor, Batched):
+        executor.on_work = work
     with bar:
         record(todo, store, executor, update)

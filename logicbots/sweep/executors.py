@@ -27,7 +27,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Iterator, Protocol, Sequence
+from typing import TYPE_CHECKING, Callable, Iterator, Protocol, Sequence
 
 from ..errors import LogicbotsError
 from ..signals import held, release
@@ -160,31 +160,44 @@ class Batched:
 
         self.workers = workers
         self.batch = BATCH if batch is None else batch
+        #: Called now and then with the fraction of the batched work done (the batches' ticks over
+        #: their step limits, over every share): a progress bar's better guide than trials done,
+        #: since batched trials finish in bursts and the slowest last.
+        self.on_work: Callable[[float], None] | None = None
 
     def run(self, jobs: Sequence[Job]) -> Iterator[tuple[Job, dict]]:
         lone = [j for j in jobs if j.kwargs.get("chips")]
         together = [j for j in jobs if not j.kwargs.get("chips")]
         by_index = {j.index: j for j in together}
         if self.workers <= 1 or len(together) <= 1:
-            for outcome in _batched_outcomes(together, self.batch):
+            for outcome in _batched_outcomes(together, self.batch, _every(WORK_EVERY, self._work)):
                 yield by_index[outcome["index"]], outcome
         elif together:
             yield from self._pool(together, by_index)
         if lone:
             yield from (Serial() if self.workers <= 1 else Pool(self.workers)).run(lone)
 
+    def _work(self, fraction: float) -> None:
+        if self.on_work:
+            self.on_work(fraction)
+
     def _pool(self, jobs: Sequence[Job], by_index: dict[int, Job]) -> Iterator[tuple[Job, dict]]:
         shares = [list(jobs[k::self.workers]) for k in range(min(self.workers, len(jobs)))]
+        work = [0.0] * len(shares)
         results = multiprocessing.get_context().SimpleQueue()
         with worker_pool(len(shares), results) as pool:
             with held():  # submit() forks the workers (see Pool.run)
-                futures = [pool.submit(_send_batched, share, self.batch) for share in shares]
+                futures = [pool.submit(_send_batched, k, share, self.batch) for k, share in enumerate(shares)]
             left = len(jobs)
             while left:
                 if not results.empty():
-                    outcome = results.get()
+                    message = results.get()
+                    if "work" in message:  # a share's progress, weighed by its trials
+                        work[message["share"]] = message["work"]
+                        self._work(sum(w * len(sh) for w, sh in zip(work, shares)) / len(jobs))
+                        continue
                     left -= 1
-                    yield by_index[outcome["index"]], outcome
+                    yield by_index[message["index"]], message
                     continue
                 for fut in futures:  # a worker that stopped early: its error, or its death
                     if fut.done():
@@ -200,27 +213,49 @@ class Batched:
 
 #: Seconds between looks at the batched workers' queue when it is empty.
 POLL = 0.01
+#: Seconds between two reports of the batched work done (:attr:`Batched.on_work`).
+WORK_EVERY = 0.5
 
 
-def _batched_outcomes(jobs: Sequence[Job], batch: int) -> Iterator[dict]:
-    """Each job's :func:`run_job`-style outcome as its trial finishes, the jobs in batches of equal size."""
+def _every(seconds: float, report: Callable[[float], None]) -> Callable[[float], None]:
+    """``report`` called at most once every ``seconds``, and always for the whole (1.0)."""
+    last = [float("-inf")]
+
+    def throttled(fraction: float) -> None:
+        now = time.monotonic()
+        if now - last[0] >= seconds or fraction >= 1.0:
+            last[0] = now
+            report(fraction)
+
+    return throttled
+
+
+def _batched_outcomes(jobs: Sequence[Job], batch: int, on_work: Callable[[float], None] | None = None) -> Iterator[dict]:
+    """Each job's :func:`run_job`-style outcome as its trial finishes, the jobs in batches of equal size.
+
+    ``on_work(fraction)`` after each tick: the batches done and the ticks of
+    the one running over its step limit, as a fraction of all the batches.
+    """
     from ..batched import run_trials_batched
 
     if not jobs:
         return
     batches = -(-len(jobs) // batch)
     size = -(-len(jobs) // batches)
-    for first in range(0, len(jobs), size):
+    for b, first in enumerate(range(0, len(jobs), size)):
         chunk = jobs[first:first + size]
+        limit = max(max(j.kwargs["steps"] for j in chunk), 1)
+        on_tick = (lambda tick, b=b, limit=limit: on_work((b + min(tick / limit, 1.0)) / batches)) if on_work else None
         start = time.perf_counter()
-        for position, result in run_trials_batched([j.kwargs for j in chunk], batch=size):
+        for position, result in run_trials_batched([j.kwargs for j in chunk], batch=size, on_tick=on_tick):
             yield {"index": chunk[position].index, "result": result, "wall_time": time.perf_counter() - start}
 
 
-def _send_batched(jobs: Sequence[Job], batch: int) -> int:
-    """In a worker: run the share, sending each outcome on the pool's queue as it comes; returns how many."""
+def _send_batched(share: int, jobs: Sequence[Job], batch: int) -> int:
+    """In a worker: run share ``share``, sending each outcome, and now and then its work done, on the pool's queue."""
     sent = 0
-    for outcome in _batched_outcomes(jobs, batch):
+    progress = _every(WORK_EVERY, lambda fraction: _RESULTS.put({"share": share, "work": fraction}))
+    for outcome in _batched_outcomes(jobs, batch, progress):
         _RESULTS.put(outcome)
         sent += 1
     return sent
