@@ -607,25 +607,24 @@ def _slab(ex, ey, ca, sa, nox, pox, noy, poy, in_x, in_y):
     As the kernel: a ray parallel to a slab hits it everywhere (``-INF, INF``) from inside and
     nowhere from outside (there the kernel's INF sentinels fail its tests: here a mask).
     """
-    rux = ca * ex + sa * ey
-    ruy = ca * ey - sa * ex
-    a, b = nox / rux, pox / rux
-    pos, zero = rux > 0.0, rux == 0.0
-    lo = np.where(pos, a, b)
-    hi = np.where(pos, b, a)
-    np.copyto(lo, -INF, where=zero)
-    np.copyto(hi, INF, where=zero)
-    a, b = noy / ruy, poy / ruy
-    pos, zero_y = ruy > 0.0, ruy == 0.0
-    lo2 = np.where(pos, a, b)
-    hi2 = np.where(pos, b, a)
-    np.copyto(lo2, -INF, where=zero_y)
-    np.copyto(hi2, INF, where=zero_y)
+    lo, hi, zero = _slab_axis(nox, pox, ca * ex + sa * ey)
+    lo2, hi2, zero_y = _slab_axis(noy, poy, ca * ey - sa * ex)
     near_t = np.where(lo > lo2, lo, lo2)
     far_t = np.where(hi < hi2, hi, hi2)
     te = np.where(near_t > 0.0, near_t, 0.0)
     hits = ~(zero & ~in_x) & ~(zero_y & ~in_y) & ~(hi < 0.0) & (near_t <= far_t) & (far_t >= 0)
     return lo, te, hits
+
+
+def _slab_axis(near, far, ru):
+    """One slab of :func:`_slab`: entry and exit along the ray's component ``ru``, and where it is parallel."""
+    a, b = near / ru, far / ru
+    pos, zero = ru > 0.0, ru == 0.0
+    lo = np.where(pos, a, b)
+    hi = np.where(pos, b, a)
+    np.copyto(lo, -INF, where=zero)
+    np.copyto(hi, INF, where=zero)
+    return lo, hi, zero
 
 
 def _ambient(d, st: _Stack, lay: Lanes, px, py, ax, ay, vals) -> None:
