@@ -40,17 +40,28 @@ def committed_rows(path: Path) -> int:
         return 0
 
 
+def start_sweep(spec: Path, out: Path, *options: str, quiet: bool = False) -> subprocess.Popen:
+    """``logicbots sweep SPEC -o OUT --workers 2 OPTIONS`` as a child process (output piped, or dropped)."""
+    where = subprocess.DEVNULL if quiet else subprocess.PIPE
+    return subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2",
+                             *options], stdout=where, stderr=where)
+
+
+def wait_until(ready, proc: subprocess.Popen, seconds: float = 120) -> None:
+    """Poll ``ready()`` until it holds, the sweep ends, or ``seconds`` pass."""
+    deadline = time.monotonic() + seconds
+    while not ready() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+
+
 @pytest.mark.slow
 def test_kill_9_mid_sweep_then_resume_gives_the_uninterrupted_rows(tmp_path, capsys):
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC)
     killed, whole = tmp_path / "killed.sqlite", tmp_path / "whole.sqlite"
     # --batch 1: trials committed one by one, so the kill lands between rows (batched: the test below).
-    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(killed), "--workers", "2",
-                             "--batch", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 120
-    while committed_rows(killed) < 3 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.02)
+    proc = start_sweep(spec, killed, "--batch", "1", quiet=True)
+    wait_until(lambda: committed_rows(killed) >= 3, proc)
     assert proc.poll() is None, "the sweep ended before it could be killed: give it more trials"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
@@ -68,11 +79,8 @@ def test_sigterm_keeps_the_finished_trials_and_says_how_to_go_on(tmp_path):
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC)
     out = tmp_path / "r.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2",
-                             "--batch", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 120
-    while committed_rows(out) < 1 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.02)
+    proc = start_sweep(spec, out, "--batch", "1")
+    wait_until(lambda: committed_rows(out) >= 1, proc)
     assert proc.poll() is None, "the sweep ended before it could be stopped: give it more trials"
     proc.send_signal(signal.SIGTERM)
     stdout, stderr = proc.communicate(timeout=60)
@@ -112,11 +120,8 @@ def test_a_worker_killed_from_outside_is_one_error_line_and_the_rows_are_kept(tm
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC)
     out = tmp_path / "r.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2",
-                             "--batch", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 120
-    while committed_rows(out) < 1 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.02)
+    proc = start_sweep(spec, out, "--batch", "1")
+    wait_until(lambda: committed_rows(out) >= 1, proc)
     workers = _children(proc.pid)
     assert proc.poll() is None and workers, "the sweep ended before a worker could be killed"
     os.kill(workers[0], signal.SIGKILL)  # as the OOM killer would
@@ -133,11 +138,8 @@ def test_a_batched_worker_killed_mid_batch_is_one_error_line_and_the_rows_are_ke
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC.replace("steps: 200", "steps: 3000"))  # long batches: the kill comes mid-batch
     out = tmp_path / "r.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "logicbots", "sweep", str(spec), "-o", str(out), "--workers", "2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 120
-    while len(_children(proc.pid)) < 2 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.02)
+    proc = start_sweep(spec, out)
+    wait_until(lambda: len(_children(proc.pid)) >= 2, proc)
     time.sleep(1.0)  # the workers' batches under way
     workers = _children(proc.pid)
     assert proc.poll() is None and workers, "the sweep ended before a worker could be killed"
