@@ -11,7 +11,6 @@ from pathlib import Path
 import pytest
 
 from logicbots.cli import main
-from logicbots.errors import LogicbotsError
 from logicbots.experiment import run_trial as experiment_trial
 from logicbots.sweep.executors import Batched, Pool, Serial
 from logicbots.sweep.grid import trial_seed
